@@ -1,0 +1,38 @@
+# Paper profile: Angus et al. (2020) exact HSS settings (cluster scale: ~1.6e8 steps per run).
+profile: paper
+material:
+  youngs_modulus_Pa: 2.5e8
+  poisson_ratio: 0.3
+  restitution: 0.9
+  density_kg_m3: 2500.0
+  diameter_m: 5.0e-4
+contact:
+  engine: native
+  rolling_model: epsd_sds
+  rolling_damping_eta_r: 0.3
+  rolling_stiffness_factor: 1.0
+  tangential_damping: paper
+hss:
+  defaults:
+    sliding_friction: 0.25
+    rolling_friction: 0.0
+    particles: 4000
+    pressure_Pa: 5000.0
+    # gamma_dot = 0.0252 1/s: I = 6.447e-6 with d_p (eq 27 as written; 9.12e-6 with r_p, Table 3)
+    inertial_number: 6.446958e-6
+    strain: 11.0
+    steady_strain_min: 2.0
+    output_interval_strain: 0.01
+    initial_solid_fraction: 0.2
+    compression_strain_rate: 50.0
+    pressure_gain: 0.3
+    timestep_rule: t_bc
+    timestep_fraction: 0.02
+    seed: 4242
+  runs:
+    - {sliding_friction: 0.25, rolling_friction: 0.0}
+    - {sliding_friction: 0.25, rolling_friction: 0.2}
+    - {sliding_friction: 0.45, rolling_friction: 0.15}
+runner:
+  mpi_ranks: 28
+  progress_every_s: 600

@@ -1,0 +1,197 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: shearcal configuration
+description: >
+  Every physics knob of the pipeline. SI units; the unit is in each key's name or description.
+  Validated by the Snakefile (shearcal.config.load_config) before any LAMMPS run.
+type: object
+additionalProperties: false
+required: [profile, material, contact, hss, runner]
+properties:
+  profile:
+    type: string
+    enum: [smoke, default, paper]
+    description: Name of the profile (smoke = CI-sized, default = one 2-core machine, paper = cluster).
+
+  material:
+    type: object
+    additionalProperties: false
+    description: Particle material (paper Table 2, glass beads).
+    required: [youngs_modulus_Pa, poisson_ratio, restitution, density_kg_m3, diameter_m]
+    properties:
+      youngs_modulus_Pa: {type: number, exclusiveMinimum: 0, description: "Young's modulus E [Pa], > 0"}
+      poisson_ratio: {type: number, exclusiveMinimum: -1, exclusiveMaximum: 0.5, description: "Poisson's ratio nu [1], in (-1, 0.5)"}
+      restitution: {type: number, exclusiveMinimum: 0, maximum: 1, description: "normal coefficient of restitution e [1], in (0, 1]"}
+      density_kg_m3: {type: number, exclusiveMinimum: 0, description: "particle density rho [kg/m3], > 0"}
+      diameter_m: {type: number, exclusiveMinimum: 0, description: "particle diameter d_p [m], > 0 (monodisperse)"}
+
+  contact:
+    type: object
+    additionalProperties: false
+    required: [engine, rolling_model]
+    properties:
+      engine:
+        type: string
+        enum: [native]
+        description: "contact-law implementation: native = LAMMPS pair_style granular"
+      rolling_model:
+        type: string
+        enum: [none, epsd_sds]
+        description: >
+          rolling resistance: none, or epsd_sds = the paper's EPSD (eqs 17-24) mapped onto LAMMPS
+          rolling sds with k_r and C_r evaluated at the mean contact overlap of the target pressure
+      rolling_damping_eta_r:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.3
+        description: "EPSD rolling viscous damping ratio eta_r [1] (eq 22), in [0, 1]"
+      rolling_stiffness_factor:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: "multiplier on the EPSD rolling stiffness k_r (eq 19) [1], > 0 (convergence knob)"
+      tangential_damping:
+        type: string
+        enum: [paper, none]
+        default: paper
+        description: "paper = 2 sqrt(5/6) beta sqrt(S_t m*) (eq 8); none = elastic tangential spring only"
+      twisting:
+        type: string
+        enum: [none]
+        default: none
+        description: twisting resistance (the paper has none)
+
+  hss:
+    type: object
+    additionalProperties: false
+    description: Homogeneous simple shear (Lees-Edwards, constant mean pressure), paper section 4.1.
+    required: [defaults, runs]
+    properties:
+      defaults: {$ref: "#/$defs/hss_run"}
+      runs:
+        type: array
+        minItems: 1
+        description: HSS runs built by rule all; each item overrides any key of hss.defaults.
+        items: {$ref: "#/$defs/hss_run_override"}
+
+  runner:
+    type: object
+    additionalProperties: false
+    required: [mpi_ranks]
+    properties:
+      mpi_ranks:
+        type: integer
+        minimum: 1
+        maximum: 1024
+        description: "MPI ranks per LAMMPS run (threads: of the rule); 2 MPI ranks beat OpenMP for pair granular"
+      progress_every_s:
+        type: number
+        exclusiveMinimum: 0
+        default: 30
+        description: "wall-clock seconds between progress lines in the run log [s]"
+      max_kinetic_to_elastic:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e3
+        description: >
+          instability bound: the run is 'unstable' when the translational kinetic energy per particle
+          exceeds this multiple of m_p (gamma_dot d_p)^2 (the shear-flow scale) during shear [1]
+      max_overlap_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.05
+        description: "instability bound on the largest overlap, as a fraction of d_p [1]"
+      pressure_settle_tolerance:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: "compression must bring |P/P_objective - 1| below this before shear starts [1]"
+
+$defs:
+  hss_run_props: &hss_run_props
+    sliding_friction:
+      type: number
+      minimum: 0
+      maximum: 10
+      description: "inter-particle sliding friction mu [1], in [0, 10]"
+    rolling_friction:
+      type: number
+      minimum: 0
+      maximum: 1
+      description: "rolling friction mu_r [1] (torque cap mu_r r* F_n), in [0, 1]"
+    youngs_modulus_Pa:
+      type: number
+      exclusiveMinimum: 0
+      description: "Young's modulus E [Pa] for this run (overrides material.youngs_modulus_Pa)"
+    particles:
+      type: integer
+      minimum: 100
+      maximum: 10000000
+      description: >
+        particle number N [1], >= 100: smaller periodic boxes are only ~4 d_p wide and the
+        contact network wraps onto itself
+    pressure_Pa:
+      type: number
+      exclusiveMinimum: 0
+      description: "objective mean pressure P_objective = Tr(sigma)/3 [Pa] (eq 26), > 0"
+    inertial_number:
+      type: number
+      exclusiveMinimum: 0
+      maximum: 1
+      description: >
+        inertial number I = gamma_dot sqrt(m_p/(d_p P)) (eq 27, with d_p as the paper writes it) [1],
+        in (0, 1]; sets the shear rate
+    strain:
+      type: number
+      exclusiveMinimum: 0
+      maximum: 1000
+      description: "total shear strain gamma = gamma_dot t [1] after compression (paper: 11)"
+    steady_strain_min:
+      type: number
+      minimum: 0
+      description: "earliest strain [1] the steady-state detector may accept as the start of steady state"
+    output_interval_strain:
+      type: number
+      exclusiveMinimum: 0
+      description: "strain between rows of the time series [1]"
+    initial_solid_fraction:
+      type: number
+      exclusiveMinimum: 0
+      maximum: 0.5
+      description: "solid fraction of the random gas the particles are inserted into [1], in (0, 0.5]"
+    compression_strain_rate:
+      type: number
+      exclusiveMinimum: 0
+      description: "maximum true strain rate of the isotropic compression, in units of the shear rate [1]"
+    pressure_gain:
+      type: number
+      exclusiveMinimum: 0
+      description: >
+        proportional gain of the pressure controller (fix deform/pressure, normalize/pressure yes),
+        in units of the shear rate [1]: dL/dt = L k gamma_dot (1 - P/P_objective)
+    timestep_rule:
+      type: string
+      enum: [t_bc, rayleigh]
+      description: "time step reference: t_bc (eq 33 at v0 = gamma_dot d_p) or the Rayleigh time"
+    timestep_fraction:
+      type: number
+      exclusiveMinimum: 0
+      maximum: 1
+      description: "time step as a fraction of the reference time [1] (paper: 0.02 of t_bc)"
+    seed:
+      type: integer
+      minimum: 1
+      maximum: 900000000
+      description: random seed of the particle insertion (LAMMPS seeds must be positive)
+  hss_run:
+    type: object
+    additionalProperties: false
+    required: [sliding_friction, rolling_friction, particles, pressure_Pa, inertial_number, strain,
+               steady_strain_min, output_interval_strain, initial_solid_fraction,
+               compression_strain_rate, pressure_gain, timestep_rule, timestep_fraction, seed]
+    properties: *hss_run_props
+  hss_run_override:
+    type: object
+    additionalProperties: false
+    properties: *hss_run_props

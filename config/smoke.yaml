@@ -1,0 +1,35 @@
+# Smoke profile: tiny systems, the whole DAG in a few minutes (CI). Numbers are not physics-grade.
+profile: smoke
+material:
+  youngs_modulus_Pa: 2.5e8
+  poisson_ratio: 0.3
+  restitution: 0.9
+  density_kg_m3: 2500.0
+  diameter_m: 5.0e-4
+contact:
+  engine: native
+  rolling_model: epsd_sds
+  rolling_damping_eta_r: 0.3
+  tangential_damping: paper
+hss:
+  defaults:
+    sliding_friction: 0.25
+    rolling_friction: 0.0
+    particles: 300
+    pressure_Pa: 5000.0
+    inertial_number: 1.0e-2
+    strain: 1.5
+    steady_strain_min: 0.5
+    output_interval_strain: 0.01
+    initial_solid_fraction: 0.2
+    compression_strain_rate: 2.0
+    pressure_gain: 0.1
+    timestep_rule: rayleigh
+    timestep_fraction: 0.25
+    seed: 4242
+  runs:
+    - {sliding_friction: 0.25, rolling_friction: 0.0}
+    - {sliding_friction: 0.25, rolling_friction: 0.2}
+runner:
+  mpi_ranks: 1
+  progress_every_s: 10

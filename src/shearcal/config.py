@@ -1,0 +1,179 @@
+"""Load and validate a shearcal config; resolve HSS runs; name runs by their physics.
+
+Validation happens before any simulation: :func:`load_config` raises :class:`ConfigError` with
+the offending key, its value and the allowed range (taken from ``config/schema.yaml``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+SCHEMA_PATH = REPO_ROOT / "config" / "schema.yaml"
+
+
+class _Yaml12Loader(yaml.SafeLoader):
+    """SafeLoader that reads YAML 1.2 floats such as ``2.5e8`` or ``1e-3`` as numbers.
+
+    PyYAML follows YAML 1.1, where an exponent needs a dot and a sign (``2.5e+8``); DEM users
+    write ``2.5e8``, and reading it as a string would only fail later, less clearly.
+    """
+
+
+_Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)$|^[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?$"),
+    list("-+0123456789."),
+)
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Read a YAML file with YAML 1.2 float syntax."""
+    with open(path) as fh:
+        return yaml.load(fh, Loader=_Yaml12Loader)
+
+
+class ConfigError(ValueError):
+    """A config value is outside what the pipeline accepts."""
+
+
+def _key_path(error: jsonschema.ValidationError) -> str:
+    return ".".join(str(p) for p in error.absolute_path) or "<top level>"
+
+
+def _schema_description(schema: dict, error: jsonschema.ValidationError) -> str:
+    desc = error.schema.get("description") if isinstance(error.schema, dict) else None
+    return f" ({desc.strip()})" if desc else ""
+
+
+def load_schema() -> dict:
+    return read_yaml(SCHEMA_PATH)
+
+
+def _fill_defaults(instance: Any, schema: dict, root: dict) -> None:
+    """Insert the schema's ``default`` values for missing keys (objects only)."""
+    if "$ref" in schema:
+        ref = schema["$ref"].removeprefix("#/").split("/")
+        target = root
+        for part in ref:
+            target = target[part]
+        schema = target
+    if not isinstance(instance, dict):
+        return
+    for key, sub in schema.get("properties", {}).items():
+        if key not in instance and "default" in sub:
+            instance[key] = copy.deepcopy(sub["default"])
+        if key in instance:
+            _fill_defaults(instance[key], sub, root)
+
+
+def validate_config(config: dict) -> dict:
+    """Validate ``config`` against the schema (and cross-key rules); return it with defaults."""
+    schema = load_schema()
+    config = copy.deepcopy(config)
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
+    if errors:
+        lines = []
+        for err in errors:
+            lines.append(f"config key '{_key_path(err)}': {err.message}{_schema_description(schema, err)}")
+        raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines))
+    _fill_defaults(config, schema, schema)
+    for i, _ in enumerate(config["hss"]["runs"]):
+        run = resolve_hss_run(config, i)
+        _check_run(run, f"hss.runs[{i}]")
+    return config
+
+
+def _check_run(run: dict, where: str) -> None:
+    """Cross-key rules the schema cannot express."""
+    if run["steady_strain_min"] >= run["strain"]:
+        raise ConfigError(
+            f"config key '{where}.steady_strain_min' = {run['steady_strain_min']}: must be below "
+            f"'strain' = {run['strain']} so that a steady window exists"
+        )
+    if run["output_interval_strain"] * 20 > run["strain"] - run["steady_strain_min"]:
+        raise ConfigError(
+            f"config key '{where}.output_interval_strain' = {run['output_interval_strain']}: the steady "
+            f"window (strain - steady_strain_min) must hold at least 20 samples for block averaging"
+        )
+
+
+def load_config(path: str | Path) -> dict:
+    """Read a YAML config file and validate it (raises :class:`ConfigError`)."""
+    raw = read_yaml(path)
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: a config must be a YAML mapping")
+    return validate_config(raw)
+
+
+def resolve_hss_run(config: dict, index: int) -> dict:
+    """The full parameter set of ``hss.runs[index]`` (defaults, then the run's overrides)."""
+    run = dict(config["hss"]["defaults"])
+    run.update(config["hss"]["runs"][index])
+    run.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
+    return run
+
+
+# ---------------------------------------------------------------------------------------------
+# Run names: results/hss/<name>/run.nc with name = mu0.25_mur0.2_E2.5e8_N4000_I3e-3
+# ---------------------------------------------------------------------------------------------
+
+_NUMBER = r"[0-9.]+(?:e-?[0-9]+)?"
+RUN_NAME_PATTERN = (
+    rf"mu(?P<mu>{_NUMBER})_mur(?P<mur>{_NUMBER})_E(?P<E>{_NUMBER})_N(?P<N>[0-9]+)_I(?P<I>{_NUMBER})"
+)
+_RUN_NAME_RE = re.compile(rf"^{RUN_NAME_PATTERN}$")
+
+
+def format_number(x: float) -> str:
+    """Compact, exact-enough (4 significant digits) and filename-safe: 2.5e8, 0.003 -> 3e-3, 0.25."""
+    if x == 0:
+        return "0"
+    exponent = math.floor(math.log10(abs(x)))
+    if -2 <= exponent <= 3:
+        return f"{x:.4g}"
+    mantissa = f"{x / 10**exponent:.4g}"
+    return f"{mantissa}e{exponent}"
+
+
+def hss_run_name(run: dict) -> str:
+    """Name of an HSS run from its physics: sliding/rolling friction, E, N, inertial number."""
+    return (
+        f"mu{format_number(run['sliding_friction'])}_mur{format_number(run['rolling_friction'])}"
+        f"_E{format_number(run['youngs_modulus_Pa'])}_N{int(run['particles'])}"
+        f"_I{format_number(run['inertial_number'])}"
+    )
+
+
+def parse_hss_run_name(name: str) -> dict:
+    """Inverse of :func:`hss_run_name`."""
+    m = _RUN_NAME_RE.match(name)
+    if not m:
+        raise ConfigError(f"'{name}' is not an HSS run name (expected {RUN_NAME_PATTERN})")
+    return {
+        "sliding_friction": float(m["mu"]),
+        "rolling_friction": float(m["mur"]),
+        "youngs_modulus_Pa": float(m["E"]),
+        "particles": int(m["N"]),
+        "inertial_number": float(m["I"]),
+    }
+
+
+def hss_runs_by_name(config: dict) -> dict[str, dict]:
+    """All configured HSS runs keyed by name (a duplicate name is a config error)."""
+    runs: dict[str, dict] = {}
+    for i in range(len(config["hss"]["runs"])):
+        run = resolve_hss_run(config, i)
+        name = hss_run_name(run)
+        if name in runs and runs[name] != run:
+            raise ConfigError(f"hss.runs[{i}] has the same physics name '{name}' as an earlier run but other settings")
+        runs[name] = run
+    return runs

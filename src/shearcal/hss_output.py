@@ -1,0 +1,141 @@
+"""Turn an HSS run's LAMMPS time series into ``run.nc`` and reduce runs to ``summary.nc``.
+
+Sign convention: LAMMPS's pressure tensor is compressive-positive (p_ab = -sigma_ab of
+continuum mechanics). For v_x = gamma_dot z the resisting shear stress is tau_xz = -p_xz > 0.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import statistics as st
+
+SERIES_COLUMNS = [
+    "time", "lx", "ly", "lz", "xz", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz",
+    "phi", "C", "ke", "ke_fluct", "erot", "max_overlap", "natoms",
+]
+
+
+def read_series(path: Path) -> np.ndarray:
+    """Rows of the LAMMPS series file; on a resumed run, later rows replace earlier duplicates."""
+    rows = []
+    with open(path) as fh:
+        for line in fh:
+            parts = line.split()
+            if not parts or parts[0].startswith("#") or parts[0] == "time":
+                continue
+            if len(parts) != len(SERIES_COLUMNS):
+                continue  # a line cut by an interruption
+            rows.append([float(p) for p in parts])
+    data = np.array(rows, dtype=float).reshape(-1, len(SERIES_COLUMNS))
+    if len(data) == 0:
+        return data
+    _, last = np.unique(data[::-1, 0], return_index=True)  # keep last occurrence of each time
+    keep = np.sort(len(data) - 1 - last)
+    data = data[keep]
+    return data[np.argsort(data[:, 0], kind="stable")]
+
+
+def series_dataset(data: np.ndarray, shear_rate: float, pressure_objective: float) -> xr.Dataset:
+    """Time series of one HSS run as an xarray Dataset with units."""
+    c = {name: data[:, i] for i, name in enumerate(SERIES_COLUMNS)}
+    t = c["time"]
+    # fix deform "xz erate" moves the tilt at gamma_dot * lz(start); the true shear rate is that
+    # over the current lz. Integrate it (robust to box flips, which reset the tilt).
+    lz0 = c["lz"][0] if len(t) else 1.0
+    rate = shear_rate * lz0 / c["lz"] if len(t) else np.array([])
+    strain = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))]) if len(t) else t
+    pressure = (c["pxx"] + c["pyy"] + c["pzz"]) / 3.0
+    tau = -c["pxz"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu_star = tau / pressure
+        mu_star_zz = tau / c["pzz"]
+
+    def var(values, units, long_name):
+        return ("time", np.asarray(values, dtype=float), {"units": units, "long_name": long_name})
+
+    ds = xr.Dataset(
+        {
+            "pressure": var(pressure, "Pa", "mean contact pressure P = Tr(sigma)/3 (eq 25-26)"),
+            "pressure_ratio": var(pressure / pressure_objective, "1", "P / P_objective"),
+            "sigma_xx": var(c["pxx"], "Pa", "contact stress xx (compressive positive)"),
+            "sigma_yy": var(c["pyy"], "Pa", "contact stress yy (compressive positive)"),
+            "sigma_zz": var(c["pzz"], "Pa", "contact stress zz (compressive positive)"),
+            "sigma_xy": var(c["pxy"], "Pa", "contact stress xy (compressive positive)"),
+            "sigma_yz": var(c["pyz"], "Pa", "contact stress yz (compressive positive)"),
+            "tau_xz": var(tau, "Pa", "shear stress tau_xz = -p_xz resisting the shear"),
+            "mu_star": var(mu_star, "1", "bulk friction mu* = tau_xz / P (eq 28)"),
+            "mu_star_zz": var(mu_star_zz, "1", "bulk friction tau_xz / sigma_zz"),
+            "normal_stress_ratio_xx": var(c["pxx"] / pressure, "1", "sigma_xx / P"),
+            "normal_stress_ratio_yy": var(c["pyy"] / pressure, "1", "sigma_yy / P"),
+            "normal_stress_ratio_zz": var(c["pzz"] / pressure, "1", "sigma_zz / P"),
+            "solid_fraction": var(c["phi"], "1", "solid volume fraction phi"),
+            "coordination": var(c["C"], "1", "contacts per particle C"),
+            "kinetic_energy": var(c["ke"], "J", "translational kinetic energy (with streaming)"),
+            "kinetic_energy_fluctuation": var(c["ke_fluct"], "J", "kinetic energy about the streaming profile"),
+            "rotational_energy": var(c["erot"], "J", "rotational kinetic energy"),
+            "max_overlap": var(c["max_overlap"], "m", "largest contact overlap"),
+            "box_lx": var(c["lx"], "m", "box length x"),
+            "box_ly": var(c["ly"], "m", "box length y"),
+            "box_lz": var(c["lz"], "m", "box length z"),
+            "particles": var(c["natoms"], "1", "particles in the box"),
+        },
+        coords={
+            "time": ("time", t, {"units": "s", "long_name": "time since the start of shear"}),
+            "strain": ("time", strain, {"units": "1", "long_name": "shear strain gamma"}),
+        },
+    )
+    return ds
+
+
+SUMMARY_VARIABLES = {
+    "mu_star": "bulk friction mu* = tau_xz / P (eq 28)",
+    "mu_star_zz": "bulk friction tau_xz / sigma_zz",
+    "solid_fraction": "solid volume fraction phi",
+    "coordination": "contacts per particle C",
+    "pressure_ratio": "P / P_objective",
+    "normal_stress_ratio_xx": "sigma_xx / P",
+    "normal_stress_ratio_zz": "sigma_zz / P",
+}
+
+
+def steady_statistics(ds: xr.Dataset, steady_strain_min: float) -> dict:
+    """Mean, blocked standard error and the paper-style +- (std) over the detected steady window."""
+    if ds.sizes.get("time", 0) == 0:
+        return {}
+    start = st.steady_window_start(ds["strain"].values, ds["mu_star"].values, steady_strain_min)
+    window = ds.isel(time=slice(start, None))
+    out: dict = {
+        "steady_start_strain": float(window["strain"].values[0]) if window.sizes["time"] else float("nan"),
+        "steady_samples": int(window.sizes["time"]),
+    }
+    for name in SUMMARY_VARIABLES:
+        x = window[name].values
+        out[f"{name}_mean"] = float(np.mean(x)) if len(x) else float("nan")
+        out[f"{name}_sem"] = st.blocked_standard_error(x)
+        out[f"{name}_std"] = float(np.std(x, ddof=1)) if len(x) > 1 else float("nan")
+    return out
+
+
+def write_netcdf_atomic(ds: xr.Dataset, path: Path) -> None:
+    """Write to a temporary file beside ``path`` and rename: readers never see half a file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def json_attr(value) -> str:
+    return json.dumps(value, sort_keys=True, default=str)

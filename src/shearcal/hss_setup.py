@@ -1,0 +1,107 @@
+"""Derived settings of one HSS run (shear rate, time step, box, step counts) from its config.
+
+One place for each derived number, so that the LAMMPS input, the netCDF attributes and the
+analysis all agree.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from . import material as mat
+from .contact import epsd_as_sds
+
+
+def material_of(config: dict, run: dict) -> mat.Material:
+    m = config["material"]
+    return mat.Material(
+        youngs_modulus=float(run["youngs_modulus_Pa"]),
+        poisson=float(m["poisson_ratio"]),
+        density=float(m["density_kg_m3"]),
+        radius=0.5 * float(m["diameter_m"]),
+        restitution=float(m["restitution"]),
+    )
+
+
+def timestep(material: mat.Material, shear_rate: float, rule: str, fraction: float) -> float:
+    """dt = fraction x t_bc (eq 33 at v0 = gamma_dot d_p, eq 34) or fraction x Rayleigh time [s]."""
+    if rule == "t_bc":
+        return fraction * material.binary_collision_time(shear_rate)
+    if rule == "rayleigh":
+        return fraction * material.rayleigh_time()
+    raise ValueError(f"unknown time-step rule '{rule}'")
+
+
+@dataclass(frozen=True)
+class HssSetup:
+    shear_rate: float  # 1/s
+    inertial_number_dp: float  # eq 27 with d_p
+    inertial_number_rp: float  # eq 27 with r_p (the paper's tables)
+    timestep: float  # s
+    binary_collision_time: float  # s, eq 33
+    rayleigh_time: float  # s
+    box_length: float  # m, initial cubic box
+    output_every: int  # steps between time-series rows
+    shear_steps: int
+    compression_chunk_steps: int
+    compression_max_chunks: int
+    settle_steps: int
+    particle_mass: float  # kg
+    mean_contact_force: float  # N, at Table 5's phi and C
+    kinetic_energy_bound: float  # J, fluctuating KE above which the run is unstable
+    overlap_bound: float  # m
+    k_roll: float  # N/m (LAMMPS sds), 0 without rolling
+    gamma_roll: float  # N s/m
+    rolling_stiffness: float  # N m/rad (paper k_r at the reference overlap)
+    reference_overlap: float  # m
+
+    def as_attrs(self) -> dict:
+        return {f"derived_{k}": v for k, v in asdict(self).items()}
+
+
+def hss_setup(config: dict, run: dict) -> HssSetup:
+    material = material_of(config, run)
+    pressure = float(run["pressure_Pa"])
+    shear_rate = mat.shear_rate_for_inertial_number(run["inertial_number"], material.mass, material.diameter, pressure)
+    dt = timestep(material, shear_rate, run["timestep_rule"], run["timestep_fraction"])
+    particle_volume = math.pi / 6.0 * material.diameter**3
+    box = (run["particles"] * particle_volume / run["initial_solid_fraction"]) ** (1.0 / 3.0)
+    strain_per_step = shear_rate * dt
+    output_every = max(1, round(run["output_interval_strain"] / strain_per_step))
+    shear_steps = output_every * math.ceil(run["strain"] / (output_every * strain_per_step))
+    # Compression: chunks of 0.02 strain-time; give up after 5 strain-times (never settled).
+    chunk = max(100, round(0.02 / strain_per_step))
+    runner = config["runner"]
+    flow_energy = material.mass * (shear_rate * material.diameter) ** 2
+    contact = config["contact"]
+    k_roll = gamma_roll = k_r = 0.0
+    overlap = 0.0
+    if run["rolling_friction"] > 0 and contact["rolling_model"] == "epsd_sds":
+        sds = epsd_as_sds(
+            material, run["rolling_friction"], pressure, contact["rolling_damping_eta_r"],
+            contact["rolling_stiffness_factor"],
+        )
+        k_roll, gamma_roll, k_r, overlap = sds.k_roll, sds.gamma_roll, sds.rolling_stiffness, sds.overlap
+    return HssSetup(
+        shear_rate=shear_rate,
+        inertial_number_dp=mat.inertial_number(shear_rate, material.mass, material.diameter, pressure),
+        inertial_number_rp=mat.inertial_number(shear_rate, material.mass, material.radius, pressure),
+        timestep=dt,
+        binary_collision_time=material.binary_collision_time(shear_rate),
+        rayleigh_time=material.rayleigh_time(),
+        box_length=box,
+        output_every=output_every,
+        shear_steps=shear_steps,
+        compression_chunk_steps=chunk,
+        compression_max_chunks=250,
+        settle_steps=chunk,
+        particle_mass=material.mass,
+        mean_contact_force=mat.mean_contact_force(pressure, 0.6, 4.87, material.diameter),
+        kinetic_energy_bound=runner["max_kinetic_to_elastic"] * flow_energy * run["particles"],
+        overlap_bound=runner["max_overlap_fraction"] * material.diameter,
+        k_roll=k_roll,
+        gamma_roll=gamma_roll,
+        rolling_stiffness=k_r,
+        reference_overlap=overlap,
+    )

@@ -1,0 +1,151 @@
+"""Render LAMMPS inputs from ``lammps_inputs/`` templates and a run's config (one function).
+
+Templates use ``@{name}`` placeholders (LAMMPS itself owns ``$`` and ``${}``). A placeholder
+left unfilled is an error, so a template and its renderer cannot drift apart silently.
+"""
+
+from __future__ import annotations
+
+import math
+import string
+from pathlib import Path
+
+from .config import REPO_ROOT
+from .contact import pair_coeff
+from .hss_setup import HssSetup, hss_setup, material_of
+
+TEMPLATE_DIR = REPO_ROOT / "lammps_inputs"
+
+
+class _AtTemplate(string.Template):
+    delimiter = "@"
+
+
+def render_template(name: str, values: dict) -> str:
+    text = (TEMPLATE_DIR / name).read_text()
+    try:
+        return _AtTemplate(text).substitute({k: str(v) for k, v in values.items()})
+    except KeyError as exc:  # a placeholder without a value
+        raise KeyError(f"template {name}: no value for @{{{exc.args[0]}}}") from exc
+
+
+def _g(x: float) -> str:
+    return f"{x:.10g}"
+
+
+def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Path | None = None) -> tuple[str, HssSetup]:
+    """LAMMPS input text of one HSS run (fresh, or resuming the shear from a restart file)."""
+    s = hss_setup(config, run)
+    material = material_of(config, run)
+    contact = config["contact"]
+    pressure = float(run["pressure_Pa"])
+    coeff_args = dict(
+        rolling_model=contact["rolling_model"],
+        pressure=pressure,
+        eta_r=contact["rolling_damping_eta_r"],
+        rolling_stiffness_factor=contact["rolling_stiffness_factor"],
+        tangential_damping=contact["tangential_damping"],
+    )
+    frictionless = pair_coeff(material, 0.0, 0.0, **coeff_args)
+    frictional = pair_coeff(material, run["sliding_friction"], run["rolling_friction"], **coeff_args)
+    gd = s.shear_rate
+    gain = run["pressure_gain"] * gd
+    max_rate = run["compression_strain_rate"] * gd
+    # Mean-pressure control (eq 26) by isotropic dilation, dL/dt = L k (P/P_objective - 1),
+    # clipped at max_rate, written as fix deform "variable" styles. fix deform/pressure of
+    # LAMMPS 22Jul2025 stores a strain rate in h_rate, which corrupts ghost velocities under
+    # remap v (fixed upstream later): a sheared packing blew up within 250 steps with it.
+    control_vars = "\n".join([
+        f"fix             pave all ave/time 1 1 1 c_stress[1] c_stress[2] c_stress[3]",
+        f"variable        erate_raw equal {_g(gain)}*((f_pave[1]+f_pave[2]+f_pave[3])/(3.0*{_g(pressure)})-1.0)",
+        f"variable        erate_p equal ternary(v_erate_raw>{_g(max_rate)},{_g(max_rate)},ternary(v_erate_raw<-{_g(max_rate)},-{_g(max_rate)},v_erate_raw))",
+        *[
+            f"variable        dL{d} equal l{d}-v_L0{d}+dt*l{d}*v_erate_p\n"
+            f"variable        rL{d} equal l{d}*v_erate_p"
+            for d in "xyz"
+        ],
+    ])
+    # fix deform measures "change in box length" from the box at the start of each run command:
+    # re-capture it right before every run.
+    mark_lengths = "\n".join(f"variable        L0{d} equal $(l{d})" for d in "xyz")
+    control = " ".join(f"{d} variable v_dL{d} v_rL{d}" for d in "xyz")
+    restart_files = f"{workdir / 'restart.shear.a'} {workdir / 'restart.shear.b'}"
+    settle_tol = config["runner"]["pressure_settle_tolerance"]
+
+    if resume_from is None:
+        L = s.box_length
+        setup_block = "\n".join([
+            "# ---- random gas without overlaps ------------------------------------------------------",
+            f"region          box prism 0 {_g(L)} 0 {_g(L)} 0 {_g(L)} 0 0 0 units box",
+            "create_box      1 box",
+            f"create_atoms    1 random {run['particles']} {run['seed']} NULL overlap {_g(material.diameter)} maxtry 10000",
+            f"set             type 1 diameter {_g(material.diameter)}",
+            f"set             type 1 density {_g(material.density)}",
+            f'if "$(count(all)) != {run["particles"]}" then &',
+            '   "print \'SHEARCAL_FAIL insertion: only $(count(all)) particles fit without overlap\'" "quit 4"',
+        ])
+        compression_block = "\n".join([
+            "# ---- frictionless isotropic compression to P_objective ----------------------------------",
+            control_vars,
+            f"fix             press all deform 1 {control} remap x",
+            f"variable        chunk loop {s.compression_max_chunks}",
+            "label           compress_loop",
+            mark_lengths,
+            f"run             {s.compression_chunk_steps}",
+            f'if "${{perr}} < {_g(settle_tol)}" then "jump SELF compressed"',
+            "next            chunk",
+            "jump            SELF compress_loop",
+            'print           "SHEARCAL_FAIL pressure never settled: |P/P_objective - 1| = ${perr}"',
+            "quit            3",
+            "label           compressed",
+            'print           "SHEARCAL_STAGE compressed phi = ${phi} P = ${P}"',
+            "# friction on (mu, mu_r of the run), settle at P_objective before shearing",
+            frictional,
+            mark_lengths,
+            f"run             {s.settle_steps}",
+            "unfix           press",
+            "unfix           pave",
+        ])
+        shear_start_block = "\n".join([
+            "reset_timestep  0",
+            # Lees-Edwards streaming profile v_x = gamma_dot (z - z_mid) avoids a start-up shock.
+            f"velocity        all ramp vx $(-{_g(gd)}*lz/2.0) $({_g(gd)}*lz/2.0) z $(zlo) $(zhi) sum yes units box",
+            control_vars,
+            f"fix             shear all deform 1 xz erate {_g(gd)} {control} remap v flip yes",
+            mark_lengths,
+        ])
+        series_mode, run_upto = "file", "upto"
+    else:
+        setup_block = f"read_restart    {resume_from}"
+        compression_block = "# resumed from a restart: compression already done"
+        shear_start_block = "\n".join([
+            frictional,
+            control_vars,
+            f"fix             shear all deform 1 xz erate {_g(gd)} {control} remap v flip yes",
+            mark_lengths,
+            mark_lengths,
+        ])
+        series_mode, run_upto = "append", "upto"
+    restart_every = s.output_every * max(1, math.ceil(s.shear_steps / s.output_every / 20))
+    values = dict(
+        setup_block=setup_block,
+        pair_coeff_frictionless=frictionless,
+        neighbor_skin=_g(0.1 * material.diameter),
+        timestep=_g(s.timestep),
+        pressure=_g(pressure),
+        particle_volume=_g(math.pi / 6.0 * material.diameter**3),
+        shear_rate=_g(gd),
+        diameter=_g(material.diameter),
+        kinetic_energy_bound=_g(s.kinetic_energy_bound),
+        overlap_bound=_g(s.overlap_bound),
+        thermo_every=s.output_every * 10,
+        compression_block=compression_block,
+        shear_start_block=shear_start_block,
+        output_every=s.output_every,
+        series_mode=series_mode,
+        series_file=workdir / "series.txt",
+        restart_cmd=f"restart         {restart_every} {restart_files}",
+        shear_steps=s.shear_steps,
+        run_upto=run_upto,
+    )
+    return render_template("hss.in", values), s

@@ -1,0 +1,119 @@
+"""Run LAMMPS for one simulation: ranks, progress, failure detection, timings.
+
+A run that fails (non-zero exit, LAMMPS error, pressure never settled) or goes unstable (lost
+atoms, kinetic energy or overlap past the bound: fix halt) is *classified* with a reason. The
+caller records it in run.nc with that status; it never becomes a number in a summary.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .lammps_env import lammps_environment, lmp_binary, mpirun_binary
+
+_LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+_STEP_RE = re.compile(r"^\s+(\d+)\s+[0-9.eE+-]+\s")
+
+
+@dataclass
+class LammpsResult:
+    status: str  # ok | unstable | failed
+    reason: str
+    returncode: int
+    wall_time: float  # s
+    loop_time: float  # s, summed LAMMPS loop times
+    steps: int
+    atom_steps: float
+    ranks: int
+    output_tail: list[str] = field(default_factory=list)
+
+    @property
+    def atom_steps_per_second(self) -> float:
+        return self.atom_steps / self.loop_time if self.loop_time > 0 else float("nan")
+
+
+def lammps_command(input_file: Path, log_file: Path, ranks: int) -> list[str]:
+    lmp = [str(lmp_binary()), "-in", str(input_file), "-log", str(log_file), "-nocite"]
+    if ranks > 1:
+        return [str(mpirun_binary()), "-np", str(ranks), *lmp]
+    return lmp
+
+
+def classify(returncode: int, text: str) -> tuple[str, str]:
+    """(status, reason) from the exit code and LAMMPS's output."""
+    if "Fix halt condition" in text:
+        return "unstable", "kinetic energy or overlap exceeded its bound (fix halt)"
+    if "Lost atoms" in text:
+        return "unstable", "lost atoms"
+    m = re.search(r"SHEARCAL_FAIL (.*)", text)
+    if m:
+        return "failed", m.group(1).strip()
+    if re.search(r"\bnan\b|\binf\b", text.split("Setting up Verlet run")[-1], re.IGNORECASE) and returncode != 0:
+        return "unstable", "non-finite values in the thermo output"
+    if returncode != 0:
+        errors = [ln.strip() for ln in text.splitlines() if "ERROR" in ln]
+        return "failed", errors[-1] if errors else f"LAMMPS exited with status {returncode}"
+    if "SHEARCAL_DONE" not in text:
+        return "failed", "LAMMPS finished without reaching the end of the input"
+    return "ok", ""
+
+
+def run_lammps(
+    input_file: Path,
+    log_file: Path,
+    *,
+    ranks: int = 1,
+    total_steps: int | None = None,
+    progress_every: float = 30.0,
+    label: str = "",
+    progress_stream=sys.stderr,
+) -> LammpsResult:
+    """Run LAMMPS on ``input_file``; stream progress lines; classify the outcome."""
+    log_file.parent.mkdir(parents=True, exist_ok=True)
+    cmd = lammps_command(input_file, log_file, ranks)
+    start = time.monotonic()
+    last_report = start
+    lines: list[str] = []
+    proc = subprocess.Popen(
+        cmd, cwd=input_file.parent, env=lammps_environment(), stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT, text=True, bufsize=1,
+    )
+    in_shear = False
+    assert proc.stdout is not None
+    for line in proc.stdout:
+        lines.append(line.rstrip("\n"))
+        if "SHEARCAL_STAGE" in line:
+            print(f"[{label}] {line.strip()}", file=progress_stream, flush=True)
+        if "Current step  : 0" in line:
+            in_shear = True
+        now = time.monotonic()
+        if total_steps and in_shear and now - last_report >= progress_every:
+            m = _STEP_RE.match(line)
+            if m:
+                step = int(m.group(1))
+                frac = min(1.0, step / total_steps)
+                eta = (now - start) * (1 - frac) / frac if frac > 0 else float("nan")
+                print(
+                    f"[{label}] shear {100 * frac:5.1f}%  step {step}/{total_steps}  "
+                    f"elapsed {now - start:7.0f} s  ETA {eta:7.0f} s",
+                    file=progress_stream, flush=True,
+                )
+                last_report = now
+    returncode = proc.wait()
+    wall = time.monotonic() - start
+    text = "\n".join(lines)
+    status, reason = classify(returncode, text)
+    loop_time = steps = atom_steps = 0.0
+    for m in _LOOP_RE.finditer(text):
+        loop_time += float(m.group(1))
+        steps += int(m.group(3))
+        atom_steps += int(m.group(3)) * int(m.group(4))
+    return LammpsResult(
+        status=status, reason=reason, returncode=returncode, wall_time=wall, loop_time=loop_time,
+        steps=int(steps), atom_steps=atom_steps, ranks=ranks, output_tail=lines[-40:],
+    )

@@ -1,0 +1,54 @@
+"""Steady-state detection and standard errors of correlated time series.
+
+- Steady state: MSER-5 (White 1997; marginal standard error rule on batch means of 5), searched
+  only after a minimum strain, so the start of the window is detected rather than assumed.
+- Standard error: Flyvbjerg-Petersen blocking; the estimate is the largest blocked standard error
+  over the levels that still hold >= 16 blocks (conservative against residual correlation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SE_METHOD = "Flyvbjerg-Petersen blocking: max SE over block levels with >= 16 blocks"
+STEADY_METHOD = "MSER-5 truncation on mu_star, searched after steady_strain_min, at most half the series"
+
+
+def mser_truncation(x: np.ndarray, batch: int = 5, max_fraction: float = 0.5) -> int:
+    """Index where MSER-5 says the initial transient ends (0 if the series is too short)."""
+    x = np.asarray(x, dtype=float)
+    nb = len(x) // batch
+    if nb < 4:
+        return 0
+    means = x[: nb * batch].reshape(nb, batch).mean(axis=1)
+    best_d, best = 0, np.inf
+    for d in range(int(nb * max_fraction) + 1):
+        tail = means[d:]
+        stat = tail.var() / len(tail) ** 2 if len(tail) > 1 else np.inf
+        if stat < best:
+            best, best_d = stat, d
+    return best_d * batch
+
+
+def blocked_standard_error(x: np.ndarray, min_blocks: int = 16) -> float:
+    """Standard error of the mean of a correlated series by blocking (see module doc)."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    if n < 2:
+        return float("nan")
+    best = x.std(ddof=1) / np.sqrt(n)
+    blocks = x.copy()
+    while len(blocks) // 2 >= min_blocks:
+        m = len(blocks) // 2
+        blocks = 0.5 * (blocks[: 2 * m : 2] + blocks[1 : 2 * m : 2])
+        best = max(best, blocks.std(ddof=1) / np.sqrt(len(blocks)))
+    return float(best)
+
+
+def steady_window_start(strain: np.ndarray, series: np.ndarray, steady_strain_min: float) -> int:
+    """First index of the steady window: MSER-5 on the part after ``steady_strain_min``."""
+    candidates = np.nonzero(np.asarray(strain) >= steady_strain_min)[0]
+    if len(candidates) == 0:
+        return len(strain)
+    first = int(candidates[0])
+    return first + mser_truncation(np.asarray(series)[first:])

@@ -1,0 +1,76 @@
+"""Gather HSS runs (run.nc) into one ``summary.nc``: steady-state means and standard errors.
+
+Runs whose status is not ``ok`` keep their row (status and reason) but carry NaN, never a number.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import statistics as st
+from .hss_output import SUMMARY_VARIABLES, write_netcdf_atomic
+
+RUN_PARAMETERS = {
+    "sliding_friction": ("1", "inter-particle sliding friction mu"),
+    "rolling_friction": ("1", "rolling friction mu_r"),
+    "youngs_modulus_Pa": ("Pa", "Young's modulus E"),
+    "particles": ("1", "particle number N"),
+    "inertial_number": ("1", "inertial number I (eq 27, d_p)"),
+}
+
+
+def summarize_runs(paths: list[Path]) -> xr.Dataset:
+    rows = []
+    for p in paths:
+        with xr.open_dataset(p) as ds:
+            attrs = dict(ds.attrs)
+        run = json.loads(attrs["run_parameters"])
+        row = {"run": attrs["run_name"], "status": attrs["status"], "status_reason": attrs["status_reason"]}
+        row.update({k: float(run[k]) for k in RUN_PARAMETERS})
+        for key in ("wall_time_s", "atom_steps", "atom_steps_per_second", "derived_shear_rate",
+                    "derived_inertial_number_rp", "derived_timestep", "derived_binary_collision_time"):
+            row[key] = float(attrs.get(key, np.nan))
+        for v in SUMMARY_VARIABLES:
+            for stat in ("mean", "sem", "std"):
+                k = f"steady_{v}_{stat}"
+                row[f"{v}_{stat}"] = float(attrs[k]) if attrs["status"] == "ok" and k in attrs else np.nan
+        row["steady_start_strain"] = float(attrs.get("steady_start_strain", np.nan)) if attrs["status"] == "ok" else np.nan
+        rows.append(row)
+    names = [r["run"] for r in rows]
+    data_vars = {}
+    for key in rows[0] if rows else []:
+        if key == "run":
+            continue
+        values = [r[key] for r in rows]
+        dtype = object if isinstance(values[0], str) else float
+        units, long_name = "1", key
+        if key in RUN_PARAMETERS:
+            units, long_name = RUN_PARAMETERS[key]
+        elif key.rsplit("_", 1)[0] in SUMMARY_VARIABLES:
+            base, stat = key.rsplit("_", 1)
+            long_name = f"{SUMMARY_VARIABLES[base]}: steady-state {stat}"
+        elif key.endswith("_s") or key in ("derived_timestep", "derived_binary_collision_time"):
+            units = "s"
+        elif key == "derived_shear_rate":
+            units = "1/s"
+        elif key == "atom_steps_per_second":
+            units = "1/s"
+        attrs = {"long_name": long_name} if dtype is object else {"units": units, "long_name": long_name}
+        data_vars[key] = ("run", np.array(values, dtype=dtype), attrs)
+    return xr.Dataset(
+        data_vars,
+        coords={"run": ("run", np.array(names, dtype=object))},
+        attrs={"title": "shearcal HSS summary", "statistics_se_method": st.SE_METHOD,
+               "statistics_steady_method": st.STEADY_METHOD,
+               "note": "rows with status != ok carry NaN statistics by design"},
+    )
+
+
+def write_summary(paths: list[Path], out: Path) -> xr.Dataset:
+    ds = summarize_runs([Path(p) for p in paths])
+    write_netcdf_atomic(ds, out)
+    return ds
