@@ -23,7 +23,7 @@ hss:
     output_interval_strain: 0.01
     initial_solid_fraction: 0.2
     compression_strain_rate: 2.0
-    pressure_gain: 0.1
+    pressure_gain: 0.3
     timestep_rule: rayleigh
     timestep_fraction: 0.25
     seed: 4242

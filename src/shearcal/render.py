@@ -49,26 +49,32 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
     frictionless = pair_coeff(material, 0.0, 0.0, **coeff_args)
     frictional = pair_coeff(material, run["sliding_friction"], run["rolling_friction"], **coeff_args)
     gd = s.shear_rate
-    gain = run["pressure_gain"] * gd
-    max_rate = run["compression_strain_rate"] * gd
     # Mean-pressure control (eq 26) by isotropic dilation, dL/dt = L k (P/P_objective - 1),
     # clipped at max_rate, written as fix deform "variable" styles. fix deform/pressure of
     # LAMMPS 22Jul2025 stores a strain rate in h_rate, which corrupts ghost velocities under
     # remap v (fixed upstream later): a sheared packing blew up within 250 steps with it.
-    control_vars = "\n".join([
-        f"fix             pave all ave/time 1 1 1 c_stress[1] c_stress[2] c_stress[3]",
-        f"variable        erate_raw equal {_g(gain)}*((f_pave[1]+f_pave[2]+f_pave[3])/(3.0*{_g(pressure)})-1.0)",
-        f"variable        erate_p equal ternary(v_erate_raw>{_g(max_rate)},{_g(max_rate)},ternary(v_erate_raw<-{_g(max_rate)},-{_g(max_rate)},v_erate_raw))",
-        *[
-            f"variable        dL{d} equal l{d}-v_L0{d}+dt*l{d}*v_erate_p\n"
-            f"variable        rL{d} equal l{d}*v_erate_p"
-            for d in "xyz"
-        ],
-    ])
+    def control_vars(gain: float, max_rate: float) -> str:
+        return "\n".join([
+            "fix             pave all ave/time 1 1 1 c_stress[1] c_stress[2] c_stress[3]",
+            f"variable        erate_raw equal {_g(gain)}*((f_pave[1]+f_pave[2]+f_pave[3])/(3.0*{_g(pressure)})-1.0)",
+            f"variable        erate_p equal ternary(v_erate_raw>{_g(max_rate)},{_g(max_rate)},"
+            f"ternary(v_erate_raw<-{_g(max_rate)},-{_g(max_rate)},v_erate_raw))",
+            *[
+                f"variable        dL{d} equal l{d}-v_L0{d}+dt*l{d}*v_erate_p\n"
+                f"variable        rL{d} equal l{d}*v_erate_p"
+                for d in "xyz"
+            ],
+        ])
+
+    control = " ".join(f"{d} variable v_dL{d} v_rL{d}" for d in "xyz")
+    # Compression: the gas is compressed at max_rate until P is within 20% of the objective,
+    # then proportionally; shear uses the (gentler) pressure_gain, below the box's wave time.
+    compress_rate = run["compression_strain_rate"] * gd
+    compress_vars = control_vars(5.0 * compress_rate, compress_rate)
+    shear_vars = control_vars(run["pressure_gain"] * gd, compress_rate)
     # fix deform measures "change in box length" from the box at the start of each run command:
     # re-capture it right before every run.
     mark_lengths = "\n".join(f"variable        L0{d} equal $(l{d})" for d in "xyz")
-    control = " ".join(f"{d} variable v_dL{d} v_rL{d}" for d in "xyz")
     restart_files = f"{workdir / 'restart.shear.a'} {workdir / 'restart.shear.b'}"
     settle_tol = config["runner"]["pressure_settle_tolerance"]
 
@@ -86,7 +92,7 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         ])
         compression_block = "\n".join([
             "# ---- frictionless isotropic compression to P_objective ----------------------------------",
-            control_vars,
+            compress_vars,
             f"fix             press all deform 1 {control} remap x",
             f"variable        chunk loop {s.compression_max_chunks}",
             "label           compress_loop",
@@ -110,7 +116,7 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
             "reset_timestep  0",
             # Lees-Edwards streaming profile v_x = gamma_dot (z - z_mid) avoids a start-up shock.
             f"velocity        all ramp vx $(-{_g(gd)}*lz/2.0) $({_g(gd)}*lz/2.0) z $(zlo) $(zhi) sum yes units box",
-            control_vars,
+            shear_vars,
             f"fix             shear all deform 1 xz erate {_g(gd)} {control} remap v flip yes",
             mark_lengths,
         ])
@@ -120,7 +126,7 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         compression_block = "# resumed from a restart: compression already done"
         shear_start_block = "\n".join([
             frictional,
-            control_vars,
+            shear_vars,
             f"fix             shear all deform 1 xz erate {_g(gd)} {control} remap v flip yes",
             mark_lengths,
             mark_lengths,

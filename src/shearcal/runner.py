@@ -38,7 +38,7 @@ class LammpsResult:
 
 
 def lammps_command(input_file: Path, log_file: Path, ranks: int) -> list[str]:
-    lmp = [str(lmp_binary()), "-in", str(input_file), "-log", str(log_file), "-nocite"]
+    lmp = [str(lmp_binary()), "-in", str(Path(input_file).resolve()), "-log", str(Path(log_file).resolve()), "-nocite"]
     if ranks > 1:
         return [str(mpirun_binary()), "-np", str(ranks), *lmp]
     return lmp

@@ -1,0 +1,396 @@
+"""Tests for the granular/paper LAMMPS pair-style plugin (src/lammps_plugins).
+
+The plugin is built once per session via src/lammps_plugins/build.sh and the
+raw `lmp` binary of the LAMMPS wheel is driven through subprocess.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.lammps
+
+ROOT = Path(__file__).resolve().parents[1]
+VENV = ROOT / ".venv"
+PLUGIN_DIR = ROOT / "src" / "lammps_plugins"
+LMP_PKG = VENV / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / "site-packages" / "lammps"
+LMP = LMP_PKG / "lmp"
+MPIRUN = VENV / "bin" / "mpirun"
+
+# material / geometry shared by the tests
+E_MOD, NU, RHO, DIAM = 0.25e9, 0.3, 2500.0, 0.0005
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    env["LD_LIBRARY_PATH"] = str(VENV / "lib") + (
+        ":" + env["LD_LIBRARY_PATH"] if env.get("LD_LIBRARY_PATH") else ""
+    )
+    env["OMP_NUM_THREADS"] = "1"
+    return env
+
+
+@pytest.fixture(scope="session")
+def plugin_so() -> str:
+    if not LMP.exists():
+        pytest.skip(f"LAMMPS binary not found at {LMP}")
+    out = subprocess.run(
+        ["bash", str(PLUGIN_DIR / "build.sh")], check=True, capture_output=True, text=True
+    )
+    so = out.stdout.strip().splitlines()[-1]
+    assert Path(so).is_file(), out.stderr
+    return so
+
+
+def run_lmp(workdir: Path, script: str, nprocs: int = 1, name: str = "in.lmp") -> str:
+    inp = workdir / name
+    inp.write_text(script)
+    cmd = [str(LMP), "-in", inp.name, "-log", "none", "-nocite"]
+    if nprocs > 1:
+        cmd = [str(MPIRUN), "-np", str(nprocs)] + cmd
+    proc = subprocess.run(
+        cmd, cwd=workdir, env=_env(), capture_output=True, text=True, timeout=120
+    )
+    if proc.returncode != 0 or "ERROR" in proc.stdout:
+        raise RuntimeError(f"LAMMPS failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
+    return proc.stdout
+
+
+def read_dump(path: Path) -> np.ndarray:
+    return np.loadtxt(path, skiprows=9, ndmin=2)
+
+
+HEADER = """
+units si
+atom_style sphere
+atom_modify map array
+newton off
+comm_modify vel yes
+"""
+
+# ---------------------------------------------------------------------------
+# analytic helpers
+
+
+def estar(E=E_MOD, nu=NU):
+    return E / (2.0 * (1.0 - nu * nu))
+
+
+def gstar(E=E_MOD, nu=NU):
+    return E / (4.0 * (2.0 - nu) * (1.0 + nu))
+
+
+def sphere_mass(d=DIAM, rho=RHO):
+    return rho * math.pi * d**3 / 6.0
+
+
+# ---------------------------------------------------------------------------
+# (1) Hertz head-on collision
+
+
+def test_hertz_head_on(tmp_path, plugin_so):
+    v0, e, dt = 0.1, 0.9, 1e-9
+    script = HEADER + f"""
+boundary f f f
+plugin load {plugin_so}
+region box block -0.002 0.002 -0.002 0.002 -0.002 0.002
+create_box 1 box
+create_atoms 1 single -0.000251 0 0
+create_atoms 1 single 0.000251 0 0
+set type 1 diameter {DIAM} density {RHO}
+velocity all set 0 0 0
+set atom 1 vx {v0 / 2}
+set atom 2 vx {-v0 / 2}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} {e} 0.5 0.1 0.3 epsd
+neighbor 0.0001 bin
+fix 1 all nve/sphere
+timestep {dt}
+variable d equal x[2]-x[1]
+variable v equal vx[2]-vx[1]
+variable s equal step
+fix p all print 1 "${{s}} ${{d}} ${{v}}" file traj.txt screen no
+thermo 10000
+run 60000
+"""
+    run_lmp(tmp_path, script)
+    data = np.loadtxt(tmp_path / "traj.txt", comments="#")
+    gap = data[:, 1]
+    vrel = data[:, 2]
+    in_contact = gap < DIAM
+    assert in_contact.any() and not in_contact[-1]
+    duration = in_contact.sum() * dt
+    e_meas = vrel[-1] / (-vrel[0])
+
+    m = sphere_mass()
+    mstar, rstar = m / 2.0, DIAM / 4.0
+    t_hertz = 2.9432 * (15.0 * mstar / (16.0 * estar() * math.sqrt(rstar))) ** 0.4 * v0 ** (-0.2)
+    assert abs(e_meas - e) / e < 0.02, (e_meas, e)
+    assert abs(duration - t_hertz) / t_hertz < 0.05, (duration, t_hertz)
+
+
+# ---------------------------------------------------------------------------
+# dense sheared packing shared by (2) and the 2-rank check
+
+
+@pytest.fixture(scope="session")
+def packing_data(tmp_path_factory) -> Path:
+    """Deterministic (serially generated) dense, slightly overlapping fcc-like packing."""
+    wd = tmp_path_factory.mktemp("packing")
+    a = DIAM * math.sqrt(2.0) * 0.995
+    script = HEADER + f"""
+boundary p p p
+lattice fcc {a}
+region box prism 0 4 0 4 0 3 0 0 0 units lattice
+create_box 1 box
+create_atoms 1 box
+displace_atoms all random 0.000003 0.000003 0.000003 4711 units box
+variable rdm atom {DIAM}*(0.97+0.03*random(0,1,1234))
+set group all diameter v_rdm
+set type 1 density {RHO}
+write_data pack.data
+"""
+    run_lmp(wd, script)
+    return wd / "pack.data"
+
+
+def shear_script(data: Path, pair_lines: str, nsteps: int, dump: str, plugin_so: str) -> str:
+    return HEADER + f"""
+boundary p p p
+read_data {data}
+plugin load {plugin_so}
+{pair_lines}
+neighbor 0.00005 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/sphere
+fix 2 all deform 1 xy erate 200.0 remap v
+timestep 2e-8
+thermo_style custom step press pxy
+thermo {nsteps}
+run {nsteps}
+write_dump all custom {dump} id x y z vx vy vz omegax omegay omegaz modify format float %.17g sort id
+"""
+
+
+def _compare_states(a: np.ndarray, b: np.ndarray, box: float = 0.002):
+    assert a.shape == b.shape and np.all(a[:, 0] == b[:, 0])
+    dpos = np.abs(a[:, 1:4] - b[:, 1:4]).max() / box
+    dvel = np.abs(a[:, 4:7] - b[:, 4:7]).max() / np.abs(b[:, 4:7]).max()
+    dome = np.abs(a[:, 7:10] - b[:, 7:10]).max() / np.abs(b[:, 7:10]).max()
+    return dpos, dvel, dome
+
+
+def test_cross_validation_native_granular(tmp_path, plugin_so, packing_data):
+    """rolling none, no tangential damping: must reproduce native pair granular."""
+    mu, e = 0.5, 0.7
+    paper = (
+        "pair_style granular/paper tangential_damping no fncrit abs\n"
+        f"pair_coeff * * {E_MOD} {NU} {e} {mu} 0.0 0.0 none"
+    )
+    native = (
+        "pair_style granular\n"
+        f"pair_coeff * * hertz/material {E_MOD} {e} {NU} damping coeff_restitution "
+        f"tangential mindlin NULL 0.0 {mu} rolling none"
+    )
+    out_p = run_lmp(tmp_path, shear_script(packing_data, paper, 1000, "paper.txt", plugin_so), name="in.p")
+    out_n = run_lmp(tmp_path, shear_script(packing_data, native, 1000, "native.txt", plugin_so), name="in.n")
+    a, b = read_dump(tmp_path / "paper.txt"), read_dump(tmp_path / "native.txt")
+    dpos, dvel, dome = _compare_states(a, b)
+    assert dpos < 1e-10 and dvel < 1e-8 and dome < 1e-8, (dpos, dvel, dome)
+    # the packing must actually be loaded and sheared (virial via ev_tally_xyz)
+    press = [float(l.split()[1]) for l in out_p.splitlines() if l.strip().startswith("1000 ")]
+    press_n = [float(l.split()[1]) for l in out_n.splitlines() if l.strip().startswith("1000 ")]
+    assert press and press[0] > 100.0
+    assert press[0] == pytest.approx(press_n[0], rel=1e-8)
+
+
+@pytest.mark.parametrize("roll", ["epsd", "cdt"])
+def test_two_rank_consistency(tmp_path, plugin_so, packing_data, roll):
+    pair = f"pair_style granular/paper\npair_coeff * * {E_MOD} {NU} 0.7 0.5 0.1 0.3 {roll}"
+    run_lmp(tmp_path, shear_script(packing_data, pair, 1000, "np1.txt", plugin_so), name="in.1")
+    run_lmp(tmp_path, shear_script(packing_data, pair, 1000, "np2.txt", plugin_so), nprocs=2, name="in.2")
+    dpos, dvel, dome = _compare_states(read_dump(tmp_path / "np1.txt"), read_dump(tmp_path / "np2.txt"))
+    assert dpos < 1e-10 and dvel < 1e-8 and dome < 1e-8, (dpos, dvel, dome)
+
+
+# ---------------------------------------------------------------------------
+# (3) rolling torque under imposed relative rotation
+
+
+def _imposed_rolling(tmp_path, plugin_so, roll, mur, etar, w, steps, dt=1e-6, delta=1e-6):
+    """Two fixed spheres (no time integration) with imposed omega_z on atom 1.
+    mu = 0, so the only torque is the rolling resistance torque."""
+    x = (DIAM - delta) / 2.0
+    dumps = []
+    runs = ""
+    done = 0
+    for k, n in enumerate(steps):
+        runs += f"run {n - done}\nwrite_dump all custom t{k}.txt id tqx tqy tqz modify format float %.17g sort id\n"
+        dumps.append(tmp_path / f"t{k}.txt")
+        done = n
+    script = HEADER + f"""
+boundary f f f
+plugin load {plugin_so}
+region box block -0.002 0.002 -0.002 0.002 -0.002 0.002
+create_box 1 box
+create_atoms 1 single {-x} 0 0
+create_atoms 1 single {x} 0 0
+set type 1 diameter {DIAM} density {RHO}
+velocity all set 0 0 0
+set atom 1 omega 0 0 {w}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} 0.9 0.0 {mur} {etar} {roll}
+neighbor 0.0001 bin
+timestep {dt}
+thermo 100000
+{runs}
+"""
+    run_lmp(tmp_path, script)
+    tq = [read_dump(p) for p in dumps]
+    rstar = DIAM / 4.0
+    a = math.sqrt(rstar * delta)
+    fn = 4.0 / 3.0 * estar() * a * delta
+    kn = fn / delta
+    return tq, rstar, fn, kn, a
+
+
+def test_epsd_torque_saturates(tmp_path, plugin_so):
+    mur, w, dt = 0.1, 10.0, 1e-6
+    steps = [100, 20000]
+    tq, rstar, fn, kn, a = _imposed_rolling(tmp_path, plugin_so, "epsd", mur, 0.0, w, steps, dt)
+    kr = 2.25 * kn * mur**2 * rstar**2
+    mmax = mur * rstar * fn
+    assert kr * w * dt * steps[0] < mmax  # first sample is in the elastic regime
+    # elastic, incremental: M = -k_r * w * dt * nsteps (setup step does not increment)
+    assert tq[0][0, 3] == pytest.approx(-kr * w * dt * steps[0], rel=1e-9)
+    assert tq[0][1, 3] == pytest.approx(+kr * w * dt * steps[0], rel=1e-9)
+    # saturated at mu_r r* F_n
+    assert tq[1][0, 3] == pytest.approx(-mmax, rel=1e-9)
+    assert tq[1][1, 3] == pytest.approx(mmax, rel=1e-9)
+    assert np.abs(tq[1][:, 1:3]).max() < 1e-12 * mmax
+
+
+def test_epsd_damping_and_epsd2(tmp_path, plugin_so):
+    mur, etar, w, dt = 0.1, 0.3, 10.0, 1e-6
+    m = sphere_mass()
+    i_r = 1.0 / (2.0 / (1.4 * m * (DIAM / 2) ** 2))
+    tq, rstar, fn, kn, a = _imposed_rolling(tmp_path, plugin_so, "epsd", mur, etar, w, [50, 20000], dt)
+    kr = 2.25 * kn * mur**2 * rstar**2
+    cr = etar * 2.0 * math.sqrt(i_r * kr)
+    assert tq[0][0, 3] == pytest.approx(-kr * w * dt * 50 - cr * w, rel=1e-9)
+    assert tq[1][0, 3] == pytest.approx(-mur * rstar * fn - cr * w, rel=1e-9)  # f = 1 at the limit
+    # EPSD2: k_r = k_t r*^2
+    tq2, *_ = _imposed_rolling(tmp_path, plugin_so, "epsd2", mur, 0.0, w, [5], dt)
+    kr2 = 8.0 * gstar() * a * rstar**2
+    assert tq2[0][0, 3] == pytest.approx(-min(kr2 * w * dt * 5, mur * rstar * fn), rel=1e-9)
+
+
+@pytest.mark.parametrize("w", [10.0, -7.0])
+def test_cdt_torque_constant(tmp_path, plugin_so, w):
+    mur = 0.1
+    tq, rstar, fn, kn, a = _imposed_rolling(tmp_path, plugin_so, "cdt", mur, 0.0, w, [1, 500])
+    expected = -math.copysign(mur * rstar * fn, w)
+    for t in tq:
+        assert t[0, 3] == pytest.approx(expected, rel=1e-12)
+        assert t[1, 3] == pytest.approx(-expected, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# (4) loaded rolling spring crossing a periodic boundary (pair order swap)
+
+
+def _crossing_run(tmp_path, plugin_so, vx, nprocs=1, tag="a"):
+    w0, delta = 10.0, 2e-6
+    x = (DIAM - delta) / 2.0
+    script = HEADER + f"""
+boundary p p p
+plugin load {plugin_so}
+region box block -0.001 0.001 -0.001 0.001 -0.001 0.001
+create_box 1 box
+create_atoms 1 single {-x} 0 0
+create_atoms 1 single {x} 0 0
+set type 1 diameter {DIAM} density {RHO}
+velocity all set {vx} 0 0
+set atom 1 omega 0 0 {w0}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} 0.9 0.0 1.0 0.0 epsd
+neighbor 0.0001 bin
+neigh_modify delay 0 every 1 check yes
+atom_modify sort 10 0.0005
+fix 1 all nve/sphere
+fix 2 all setforce 0 0 0
+dump d all custom 10 w_{tag}.dump id x omegaz
+dump_modify d sort id format float %.17g
+timestep 1e-6
+thermo 100000
+run 3000
+"""
+    run_lmp(tmp_path, script, nprocs=nprocs, name=f"in.{tag}")
+    rows = []
+    lines = (tmp_path / f"w_{tag}.dump").read_text().splitlines()
+    for k, line in enumerate(lines):
+        if line.startswith("ITEM: TIMESTEP"):
+            step = int(lines[k + 1])
+            a1 = lines[k + 9].split()
+            a2 = lines[k + 10].split()
+            rows.append([step, float(a1[2]), float(a2[2]), float(a2[1])])
+    return np.array(rows), w0
+
+
+def test_rolling_spring_survives_periodic_swap(tmp_path, plugin_so):
+    ref, w0 = _crossing_run(tmp_path, plugin_so, 0.0, tag="ref")
+    mov, _ = _crossing_run(tmp_path, plugin_so, 2.0, tag="mov")
+    par, _ = _crossing_run(tmp_path, plugin_so, 2.0, nprocs=2, tag="par")
+    # the moving pair really wrapped around the periodic box (several times)
+    assert np.any(np.diff(mov[:, 3]) < -0.0015)
+    # the spring is loaded and restoring: the relative rotation rate oscillates
+    # between about +w0 and -w0 (equal inertia, total angular momentum conserved)
+    wrel = ref[:, 1] - ref[:, 2]
+    assert wrel.min() < -0.9 * w0 and wrel.max() > 0.9 * w0
+    assert np.allclose(ref[:, 1] + ref[:, 2], w0, rtol=1e-9)
+    # no energy injection (a wrongly signed history after the swap would pump energy)
+    ekin = mov[:, 1] ** 2 + mov[:, 2] ** 2
+    assert ekin.max() <= w0**2 * 1.05
+    # translating / crossing the boundary / changing rank does not change the rotation
+    scale = w0
+    assert np.abs(mov[:, 1:3] - ref[:, 1:3]).max() < 1e-8 * scale
+    assert np.abs(par[:, 1:3] - ref[:, 1:3]).max() < 1e-8 * scale
+
+
+# ---------------------------------------------------------------------------
+# restart: pair coefficients + per-atom contact history are written and restored
+
+
+def test_restart_continuation(tmp_path, plugin_so, packing_data):
+    common = """
+neighbor 0.00005 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/sphere
+timestep 2e-8
+thermo 500
+"""
+    dump = "write_dump all custom {f} id x y z vx vy vz omegax omegay omegaz modify format float %.17g sort id\n"
+    s1 = HEADER + f"""
+boundary p p p
+read_data {packing_data}
+plugin load {plugin_so}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} 0.7 0.5 0.1 0.3 epsd
+""" + common + "run 500\nwrite_restart r.restart\nrun 500\n" + dump.format(f="A.txt")
+    s2 = f"""
+plugin load {plugin_so}
+newton off
+read_restart r.restart
+comm_modify vel yes
+""" + common + "run 500\n" + dump.format(f="B.txt")
+    run_lmp(tmp_path, s1, name="in.r1")
+    run_lmp(tmp_path, s2, name="in.r2")
+    dpos, dvel, dome = _compare_states(read_dump(tmp_path / "A.txt"), read_dump(tmp_path / "B.txt"))
+    assert dpos < 1e-12 and dvel < 1e-10 and dome < 1e-10, (dpos, dvel, dome)

@@ -1,0 +1,40 @@
+# Homogeneous simple shear (paper section 4.1): one LAMMPS run per physics point, then a summary.
+import json
+
+
+rule hss:
+    """One HSS run: compress, shear at constant mean pressure, record run.nc with its status."""
+    input:
+        template="lammps_inputs/hss.in",
+        config_file=CONFIG_FILE,
+    output:
+        nc="results/hss/{run}/run.nc",
+    log:
+        "logs/hss/{run}.log",
+    benchmark:
+        "benchmarks/hss/{run}.tsv"
+    params:
+        # The run's full physics: changing any of it reruns this run only.
+        physics=lambda w: json.dumps(
+            {"run": HSS_RUNS[w.run], "material": CFG["material"], "contact": CFG["contact"]}, sort_keys=True
+        ),
+        lammps_log=lambda w: f"logs/hss/{w.run}.lammps.log",
+    threads: CFG["runner"]["mpi_ranks"]
+    resources:
+        mem_mb=lambda w: 500 + HSS_RUNS[w.run]["particles"] // 4,
+        runtime=lambda w: 60 * 24,
+    shell:
+        "{PY} -m shearcal hss --config {input.config_file} --run {wildcards.run} "
+        "--out {output.nc} --log {params.lammps_log} --ranks {threads} > {log} 2>&1"
+
+
+rule hss_summary:
+    """Steady-state mean, standard error and +- of every configured HSS run."""
+    input:
+        runs=expand("results/hss/{run}/run.nc", run=sorted(HSS_RUNS)),
+    output:
+        nc="results/hss/summary.nc",
+    log:
+        "logs/hss/summary.log",
+    shell:
+        "{PY} -m shearcal summary --out {output.nc} {input.runs} > {log} 2>&1"
