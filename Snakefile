@@ -4,6 +4,7 @@
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 import sys
 
+from shearcal.config import RUN_NAME_WILDCARD
 from shearcal.workflow_support import load_workflow_config
 
 # The interpreter running Snakemake (the project venv) runs the rules too.
@@ -13,9 +14,14 @@ configfile: "config/config.yaml"
 
 
 CONFIG_FILE, CFG, HSS_RUNS = load_workflow_config(workflow)
+# Each profile writes its own tree, so smoke, default and paper results never mix.
+PROFILE = CFG["profile"]
+RESULTS = f"results/{PROFILE}"
+LOGS = f"logs/{PROFILE}"
+BENCH = f"benchmarks/{PROFILE}"
 
 wildcard_constraints:
-    run=r"mu[0-9.]+(?:e-?[0-9]+)?_mur[0-9.]+(?:e-?[0-9]+)?_E[0-9.]+(?:e-?[0-9]+)?_N[0-9]+_I[0-9.]+(?:e-?[0-9]+)?",
+    run=RUN_NAME_WILDCARD,
 
 
 include: "workflow/rules/hss.smk"
@@ -24,4 +30,4 @@ include: "workflow/rules/hss.smk"
 rule all:
     default_target: True
     input:
-        "results/hss/summary.nc",
+        f"{RESULTS}/hss/summary.nc",

@@ -7,13 +7,13 @@ material:                       # paper Table 2 (glass beads); E from Table 5's 
   density_kg_m3: 2500.0
   diameter_m: 5.0e-4
 contact:
-  engine: native
-  rolling_model: epsd_sds
-  rolling_damping_eta_r: 0.3
   rolling_stiffness_factor: 1.0
   tangential_damping: paper
 hss:
   defaults:
+    engine: plugin              # shearcal granular/paper: the paper's Hertz-Mindlin + EPSD
+    rolling_model: epsd
+    rolling_damping_eta_r: 0.3
     sliding_friction: 0.25
     rolling_friction: 0.0
     particles: 4000
@@ -31,6 +31,9 @@ hss:
   runs:
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.2}
+    # the same two points with LAMMPS's own pair_style granular (EPSD frozen into rolling sds)
+    - {engine: native, rolling_model: none, sliding_friction: 0.25, rolling_friction: 0.0}
+    - {engine: native, rolling_model: sds, sliding_friction: 0.25, rolling_friction: 0.2}
 runner:
   mpi_ranks: 2
   progress_every_s: 60

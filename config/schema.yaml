@@ -27,24 +27,8 @@ properties:
   contact:
     type: object
     additionalProperties: false
-    required: [engine, rolling_model]
+    required: []
     properties:
-      engine:
-        type: string
-        enum: [native]
-        description: "contact-law implementation: native = LAMMPS pair_style granular"
-      rolling_model:
-        type: string
-        enum: [none, epsd_sds]
-        description: >
-          rolling resistance: none, or epsd_sds = the paper's EPSD (eqs 17-24) mapped onto LAMMPS
-          rolling sds with k_r and C_r evaluated at the mean contact overlap of the target pressure
-      rolling_damping_eta_r:
-        type: number
-        minimum: 0
-        maximum: 1
-        default: 0.3
-        description: "EPSD rolling viscous damping ratio eta_r [1] (eq 22), in [0, 1]"
       rolling_stiffness_factor:
         type: number
         exclusiveMinimum: 0
@@ -110,6 +94,24 @@ properties:
 
 $defs:
   hss_run_props: &hss_run_props
+    engine:
+      type: string
+      enum: [native, plugin]
+      description: >
+        contact-law implementation: native = LAMMPS pair_style granular (rolling none|sds);
+        plugin = shearcal's granular/paper pair style (rolling none|cdt|epsd|epsd2, the paper's laws)
+    rolling_model:
+      type: string
+      enum: [none, sds, cdt, epsd, epsd2]
+      description: >
+        rolling resistance: none; sds (native only) = the paper's EPSD (eqs 17-24) mapped onto LAMMPS
+        rolling sds with k_r, C_r frozen at the mean contact overlap of the target pressure;
+        cdt (eq 37), epsd (eqs 17-24), epsd2 (eqs 38-39): plugin only
+    rolling_damping_eta_r:
+      type: number
+      minimum: 0
+      maximum: 1
+      description: "EPSD rolling viscous damping ratio eta_r [1] (eq 22), in [0, 1]"
     sliding_friction:
       type: number
       minimum: 0
@@ -187,7 +189,7 @@ $defs:
   hss_run:
     type: object
     additionalProperties: false
-    required: [sliding_friction, rolling_friction, particles, pressure_Pa, inertial_number, strain,
+    required: [engine, rolling_model, rolling_damping_eta_r, sliding_friction, rolling_friction, particles, pressure_Pa, inertial_number, strain,
                steady_strain_min, output_interval_strain, initial_solid_fraction,
                compression_strain_rate, pressure_gain, timestep_rule, timestep_fraction, seed]
     properties: *hss_run_props

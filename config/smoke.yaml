@@ -7,12 +7,12 @@ material:
   density_kg_m3: 2500.0
   diameter_m: 5.0e-4
 contact:
-  engine: native
-  rolling_model: epsd_sds
-  rolling_damping_eta_r: 0.3
   tangential_damping: paper
 hss:
   defaults:
+    engine: plugin              # shearcal granular/paper: the paper's Hertz-Mindlin + EPSD
+    rolling_model: epsd
+    rolling_damping_eta_r: 0.3
     sliding_friction: 0.25
     rolling_friction: 0.0
     particles: 300

@@ -92,8 +92,17 @@ def validate_config(config: dict) -> dict:
     return config
 
 
+ENGINE_ROLLING_MODELS = {"native": ("none", "sds"), "plugin": ("none", "cdt", "epsd", "epsd2")}
+
+
 def _check_run(run: dict, where: str) -> None:
     """Cross-key rules the schema cannot express."""
+    allowed = ENGINE_ROLLING_MODELS[run["engine"]]
+    if run["rolling_model"] not in allowed:
+        raise ConfigError(
+            f"config key '{where}.rolling_model' = '{run['rolling_model']}': engine '{run['engine']}' "
+            f"offers {', '.join(allowed)}"
+        )
     if run["steady_strain_min"] >= run["strain"]:
         raise ConfigError(
             f"config key '{where}.steady_strain_min' = {run['steady_strain_min']}: must be below "
@@ -123,12 +132,15 @@ def resolve_hss_run(config: dict, index: int) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------
-# Run names: results/hss/<name>/run.nc with name = mu0.25_mur0.2_E2.5e8_N4000_I3e-3
+# Run names: results/<profile>/hss/<name>/run.nc, e.g.
+#   plugin-epsd_mu0.25_mur0.2_eta0.3_E2.5e8_N4000_I1e-3
 # ---------------------------------------------------------------------------------------------
 
 _NUMBER = r"[0-9.]+(?:e-?[0-9]+)?"
 RUN_NAME_PATTERN = (
-    rf"mu(?P<mu>{_NUMBER})_mur(?P<mur>{_NUMBER})_E(?P<E>{_NUMBER})_N(?P<N>[0-9]+)_I(?P<I>{_NUMBER})"
+    r"(?P<engine>native|plugin)-(?P<model>none|sds|cdt|epsd|epsd2)"
+    rf"_mu(?P<mu>{_NUMBER})_mur(?P<mur>{_NUMBER})_eta(?P<eta>{_NUMBER})"
+    rf"_E(?P<E>{_NUMBER})_N(?P<N>[0-9]+)_I(?P<I>{_NUMBER})"
 )
 _RUN_NAME_RE = re.compile(rf"^{RUN_NAME_PATTERN}$")
 
@@ -145,9 +157,11 @@ def format_number(x: float) -> str:
 
 
 def hss_run_name(run: dict) -> str:
-    """Name of an HSS run from its physics: sliding/rolling friction, E, N, inertial number."""
+    """Name of an HSS run from its physics: contact law, friction, E, N, inertial number."""
     return (
-        f"mu{format_number(run['sliding_friction'])}_mur{format_number(run['rolling_friction'])}"
+        f"{run['engine']}-{run['rolling_model']}"
+        f"_mu{format_number(run['sliding_friction'])}_mur{format_number(run['rolling_friction'])}"
+        f"_eta{format_number(run['rolling_damping_eta_r'])}"
         f"_E{format_number(run['youngs_modulus_Pa'])}_N{int(run['particles'])}"
         f"_I{format_number(run['inertial_number'])}"
     )
@@ -159,6 +173,9 @@ def parse_hss_run_name(name: str) -> dict:
     if not m:
         raise ConfigError(f"'{name}' is not an HSS run name (expected {RUN_NAME_PATTERN})")
     return {
+        "engine": m["engine"],
+        "rolling_model": m["model"],
+        "rolling_damping_eta_r": float(m["eta"]),
         "sliding_friction": float(m["mu"]),
         "rolling_friction": float(m["mur"]),
         "youngs_modulus_Pa": float(m["E"]),
@@ -177,3 +194,7 @@ def hss_runs_by_name(config: dict) -> dict[str, dict]:
             raise ConfigError(f"hss.runs[{i}] has the same physics name '{name}' as an earlier run but other settings")
         runs[name] = run
     return runs
+
+
+# The same pattern without named groups (Snakemake wildcard constraints use their own groups).
+RUN_NAME_WILDCARD = re.sub(r"\(\?P<\w+>", "(?:", RUN_NAME_PATTERN)

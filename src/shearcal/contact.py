@@ -87,11 +87,22 @@ def epsd_as_sds(
     return SdsRolling(k_r / r2, c_r / r2, rolling_friction, k_r, c_r, overlap)
 
 
+def pair_style(engine: str, tangential_damping: str = "paper") -> str:
+    """The ``pair_style`` line of an engine (see :func:`pair_coeff`)."""
+    if engine == "native":
+        return "pair_style      granular"
+    if engine == "plugin":
+        damping = "yes" if tangential_damping == "paper" else "no"
+        return f"pair_style      granular/paper tangential_damping {damping}"
+    raise ValueError(f"unknown contact engine '{engine}'")
+
+
 def pair_coeff(
     material: Material,
     sliding_friction: float,
     rolling_friction: float,
     *,
+    engine: str,
     rolling_model: str,
     pressure: float,
     eta_r: float = 0.3,
@@ -99,7 +110,22 @@ def pair_coeff(
     tangential_damping: str = "paper",
     types: str = "* *",
 ) -> str:
-    """The ``pair_coeff`` line of the paper's contact law for ``pair_style granular``."""
+    """The ``pair_coeff`` line of the paper's contact law for the chosen engine.
+
+    ``plugin``: shearcal's ``granular/paper`` (src/lammps_plugins/README.md), which takes the
+    paper's parameters directly and evaluates EPSD/EPSD2/CDT per contact.
+    ``native``: LAMMPS ``pair_style granular`` with the mapping in this module's docstring.
+    """
+    if engine == "plugin":
+        if rolling_stiffness_factor != 1.0:
+            raise ValueError("the plugin evaluates k_r per contact (eq 19): rolling_stiffness_factor must be 1")
+        model = rolling_model if rolling_friction > 0.0 else "none"
+        return (
+            f"pair_coeff {types} {material.youngs_modulus:.10g} {material.poisson:.10g} "
+            f"{material.restitution:.10g} {sliding_friction:.10g} {rolling_friction:.10g} {eta_r:.10g} {model}"
+        )
+    if engine != "native":
+        raise ValueError(f"unknown contact engine '{engine}'")
     normal = f"hertz/material {material.youngs_modulus:.10g} {material.restitution:.10g} {material.poisson:.10g}"
     damping = "damping coeff_restitution"
     if sliding_friction == 0.0:
@@ -109,9 +135,9 @@ def pair_coeff(
         tangential = f"tangential mindlin NULL {x_gamma_t:.10g} {sliding_friction:.10g}"
     rolling = ""
     if rolling_friction > 0.0:
-        if rolling_model == "epsd_sds":
+        if rolling_model == "sds":
             sds = epsd_as_sds(material, rolling_friction, pressure, eta_r, rolling_stiffness_factor)
             rolling = f" rolling sds {sds.k_roll:.10g} {sds.gamma_roll:.10g} {sds.mu_roll:.10g}"
         elif rolling_model != "none":
-            raise ValueError(f"unknown rolling model '{rolling_model}'")
+            raise ValueError(f"rolling model '{rolling_model}' needs engine plugin")
     return f"pair_coeff {types} {normal} {damping} {tangential}{rolling}"

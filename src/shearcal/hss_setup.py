@@ -77,9 +77,9 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
     contact = config["contact"]
     k_roll = gamma_roll = k_r = 0.0
     overlap = 0.0
-    if run["rolling_friction"] > 0 and contact["rolling_model"] == "epsd_sds":
+    if run["rolling_friction"] > 0 and run["rolling_model"] == "sds":
         sds = epsd_as_sds(
-            material, run["rolling_friction"], pressure, contact["rolling_damping_eta_r"],
+            material, run["rolling_friction"], pressure, run["rolling_damping_eta_r"],
             contact["rolling_stiffness_factor"],
         )
         k_roll, gamma_roll, k_r, overlap = sds.k_roll, sds.gamma_roll, sds.rolling_stiffness, sds.overlap

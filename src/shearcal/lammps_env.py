@@ -69,6 +69,28 @@ def lammps_headers_dir() -> Path:
     return lammps_package_dir() / "include" / "lammps"
 
 
+PLUGIN_DIR = Path(__file__).resolve().parents[1] / "lammps_plugins"
+
+
+def plugin_library(build: bool = True) -> Path:
+    """Path of shearcal's LAMMPS plugin (granular/paper), built on first use if needed.
+
+    The README's set-up builds it; building here too keeps a fresh clone's first run working.
+    ``build.sh`` is idempotent (make) and prints the library path.
+    """
+    lib = PLUGIN_DIR / "build" / "shearcal_granular.so"
+    if build:
+        out = subprocess.run(
+            ["bash", str(PLUGIN_DIR / "build.sh")], capture_output=True, text=True, env=lammps_environment()
+        )
+        if out.returncode != 0:
+            raise LammpsNotFound(f"building the LAMMPS plugin failed:\n{out.stderr}")
+        lib = Path(out.stdout.strip().splitlines()[-1])
+    if not lib.exists():
+        raise LammpsNotFound(f"no LAMMPS plugin at {lib}; run the README's set-up")
+    return lib
+
+
 def lammps_environment(base: dict[str, str] | None = None) -> dict[str, str]:
     """A copy of ``base`` (default ``os.environ``) in which the raw binary and mpirun run."""
     env = dict(os.environ if base is None else base)

@@ -11,7 +11,8 @@ import string
 from pathlib import Path
 
 from .config import REPO_ROOT
-from .contact import pair_coeff
+from .contact import pair_coeff, pair_style
+from .lammps_env import plugin_library
 from .hss_setup import HssSetup, hss_setup, material_of
 
 TEMPLATE_DIR = REPO_ROOT / "lammps_inputs"
@@ -40,9 +41,10 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
     contact = config["contact"]
     pressure = float(run["pressure_Pa"])
     coeff_args = dict(
-        rolling_model=contact["rolling_model"],
+        engine=run["engine"],
+        rolling_model=run["rolling_model"],
         pressure=pressure,
-        eta_r=contact["rolling_damping_eta_r"],
+        eta_r=run["rolling_damping_eta_r"],
         rolling_stiffness_factor=contact["rolling_stiffness_factor"],
         tangential_damping=contact["tangential_damping"],
     )
@@ -133,7 +135,10 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         ])
         series_mode, run_upto = "append", "upto"
     restart_every = s.output_every * max(1, math.ceil(s.shear_steps / s.output_every / 20))
+    plugin_block = f"plugin          load {plugin_library()}" if run["engine"] == "plugin" else ""
     values = dict(
+        plugin_block=plugin_block,
+        pair_style=pair_style(run["engine"], contact["tangential_damping"]),
         setup_block=setup_block,
         pair_coeff_frictionless=frictionless,
         neighbor_skin=_g(0.1 * material.diameter),

@@ -8,17 +8,17 @@ rule hss:
         template="lammps_inputs/hss.in",
         config_file=CONFIG_FILE,
     output:
-        nc="results/hss/{run}/run.nc",
+        nc=f"{RESULTS}/hss/{{run}}/run.nc",
     log:
-        "logs/hss/{run}.log",
+        f"{LOGS}/hss/{{run}}.log",
     benchmark:
-        "benchmarks/hss/{run}.tsv"
+        f"{BENCH}/hss/{{run}}.tsv"
     params:
         # The run's full physics: changing any of it reruns this run only.
         physics=lambda w: json.dumps(
             {"run": HSS_RUNS[w.run], "material": CFG["material"], "contact": CFG["contact"]}, sort_keys=True
         ),
-        lammps_log=lambda w: f"logs/hss/{w.run}.lammps.log",
+        lammps_log=lambda w: f"{LOGS}/hss/{w.run}.lammps.log",
     threads: CFG["runner"]["mpi_ranks"]
     resources:
         mem_mb=lambda w: 500 + HSS_RUNS[w.run]["particles"] // 4,
@@ -31,10 +31,10 @@ rule hss:
 rule hss_summary:
     """Steady-state mean, standard error and +- of every configured HSS run."""
     input:
-        runs=expand("results/hss/{run}/run.nc", run=sorted(HSS_RUNS)),
+        runs=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(HSS_RUNS)),
     output:
-        nc="results/hss/summary.nc",
+        nc=f"{RESULTS}/hss/summary.nc",
     log:
-        "logs/hss/summary.log",
+        f"{LOGS}/hss/summary.log",
     shell:
         "{PY} -m shearcal summary --out {output.nc} {input.runs} > {log} 2>&1"
