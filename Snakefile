@@ -5,7 +5,7 @@
 import sys
 
 from shearcal.config import RUN_NAME_WILDCARD
-from shearcal.workflow_support import load_workflow_config
+from shearcal.workflow_support import load_workflow_config, write_resolved_config
 
 # The interpreter running Snakemake (the project venv) runs the rules too.
 PY = sys.executable
@@ -19,6 +19,7 @@ PROFILE = CFG["profile"]
 RESULTS = f"results/{PROFILE}"
 LOGS = f"logs/{PROFILE}"
 BENCH = f"benchmarks/{PROFILE}"
+RESOLVED_CONFIG = write_resolved_config(CFG, f"{RESULTS}/config.resolved.yaml")
 
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,

@@ -17,36 +17,23 @@ import pytest
 
 pytestmark = pytest.mark.lammps
 
-ROOT = Path(__file__).resolve().parents[1]
-VENV = ROOT / ".venv"
-PLUGIN_DIR = ROOT / "src" / "lammps_plugins"
-LMP_PKG = VENV / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / "site-packages" / "lammps"
-LMP = LMP_PKG / "lmp"
-MPIRUN = VENV / "bin" / "mpirun"
+from shearcal.lammps_env import lammps_environment, lmp_binary, mpirun_binary, plugin_library
+
+LMP = lmp_binary()
+MPIRUN = mpirun_binary()
 
 # material / geometry shared by the tests
 E_MOD, NU, RHO, DIAM = 0.25e9, 0.3, 2500.0, 0.0005
 
 
 def _env() -> dict:
-    env = dict(os.environ)
-    env["LD_LIBRARY_PATH"] = str(VENV / "lib") + (
-        ":" + env["LD_LIBRARY_PATH"] if env.get("LD_LIBRARY_PATH") else ""
-    )
-    env["OMP_NUM_THREADS"] = "1"
-    return env
+    return lammps_environment()
 
 
 @pytest.fixture(scope="session")
 def plugin_so() -> str:
-    if not LMP.exists():
-        pytest.skip(f"LAMMPS binary not found at {LMP}")
-    out = subprocess.run(
-        ["bash", str(PLUGIN_DIR / "build.sh")], check=True, capture_output=True, text=True
-    )
-    so = out.stdout.strip().splitlines()[-1]
-    assert Path(so).is_file(), out.stderr
-    return so
+    """The plugin as the pipeline builds it (src/lammps_plugins/build.sh via lammps_env)."""
+    return str(plugin_library())
 
 
 def run_lmp(workdir: Path, script: str, nprocs: int = 1, name: str = "in.lmp") -> str:

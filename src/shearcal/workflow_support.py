@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
+
+import yaml
 
 from .config import ConfigError, hss_runs_by_name, load_config
 
@@ -23,3 +27,21 @@ def load_workflow_config(workflow) -> tuple[str, dict, dict]:
     except ConfigError as exc:
         raise SystemExit(f"shearcal: {path}: {exc}") from None
     return str(Path(path)), config, runs
+
+
+def write_resolved_config(config: dict, path: str | Path) -> str:
+    """Write the validated config (defaults filled) where the rules read it; only if changed.
+
+    Its path is fixed per profile, so the rules can take it as a param without a change of
+    config *file* rerunning anything: the per-run physics params decide what reruns.
+    """
+    path = Path(path)
+    text = yaml.safe_dump(config, sort_keys=True)
+    if path.exists() and path.read_text() == text:
+        return str(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".config.", suffix=".yaml")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+    return str(path)

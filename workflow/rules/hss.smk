@@ -6,25 +6,30 @@ rule hss:
     """One HSS run: compress, shear at constant mean pressure, record run.nc with its status."""
     input:
         template="lammps_inputs/hss.in",
-        config_file=CONFIG_FILE,
     output:
         nc=f"{RESULTS}/hss/{{run}}/run.nc",
     log:
         f"{LOGS}/hss/{{run}}.log",
     benchmark:
         f"{BENCH}/hss/{{run}}.tsv"
+    # The config file is not an input: editing one run must not rerun the others; the run's
+    # physics (params.physics) decides. RESOLVED_CONFIG's path is fixed per profile.
     params:
+        python=PY,
+        config_file=RESOLVED_CONFIG,
         # The run's full physics: changing any of it reruns this run only.
         physics=lambda w: json.dumps(
             {"run": HSS_RUNS[w.run], "material": CFG["material"], "contact": CFG["contact"]}, sort_keys=True
         ),
         lammps_log=lambda w: f"{LOGS}/hss/{w.run}.lammps.log",
+    conda:
+        "../envs/shearcal.yaml"
     threads: CFG["runner"]["mpi_ranks"]
     resources:
         mem_mb=lambda w: 500 + HSS_RUNS[w.run]["particles"] // 4,
         runtime=lambda w: 60 * 24,
     shell:
-        "{PY} -m shearcal hss --config {input.config_file} --run {wildcards.run} "
+        "{params.python} -m shearcal hss --config {params.config_file} --run {wildcards.run} "
         "--out {output.nc} --log {params.lammps_log} --ranks {threads} > {log} 2>&1"
 
 
@@ -36,5 +41,9 @@ rule hss_summary:
         nc=f"{RESULTS}/hss/summary.nc",
     log:
         f"{LOGS}/hss/summary.log",
+    params:
+        python=PY,
+    conda:
+        "../envs/shearcal.yaml"
     shell:
-        "{PY} -m shearcal summary --out {output.nc} {input.runs} > {log} 2>&1"
+        "{params.python} -m shearcal summary --out {output.nc} {input.runs} > {log} 2>&1"

@@ -1,0 +1,39 @@
+# shearcal: the two README commands.
+#   make all    set up (venv, pinned packages, LAMMPS plugin) and run the default profile
+#   make test   set up and run the test suite (what CI runs)
+# Everything a fresh machine needs is installed from PyPI into .venv; nothing is done by hand.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.shearcal-installed
+PLUGIN := src/lammps_plugins/build/shearcal_granular.so
+CORES  ?= 2
+
+.PHONY: setup all test smoke lint clean-results
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e .
+	touch $@
+
+$(PLUGIN): $(STAMP) $(wildcard src/lammps_plugins/*.cpp src/lammps_plugins/*.h) src/lammps_plugins/Makefile
+	bash src/lammps_plugins/build.sh
+
+setup: $(STAMP) $(PLUGIN)
+
+all: setup
+	$(VENV)/bin/snakemake --cores $(CORES) all
+
+test: setup
+	$(VENV)/bin/pytest -m "not slow"
+
+smoke: setup
+	$(VENV)/bin/snakemake --cores $(CORES) all --configfile config/smoke.yaml
+
+lint: setup
+	$(VENV)/bin/snakemake --lint
+
+clean-results:
+	rm -rf results logs benchmarks

@@ -1,0 +1,34 @@
+"""Shared fixtures: paper reference values and a small LAMMPS script runner."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from shearcal.config import read_yaml
+from shearcal.lammps_env import lammps_environment, lmp_binary
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER_REFERENCE = REPO.parent / "shared" / "reference" / "paper_reference.yaml"
+
+
+@pytest.fixture(scope="session")
+def paper():
+    """The paper's tables, as transcribed in shared/ (shipped beside every clone)."""
+    if not PAPER_REFERENCE.exists():
+        pytest.skip(f"paper reference not found at {PAPER_REFERENCE}")
+    return read_yaml(PAPER_REFERENCE)
+
+
+def run_lammps_script(text: str, workdir: Path, ranks: int = 1) -> dict[str, float]:
+    """Run a LAMMPS script; return the ``RESULT name value`` lines it printed."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "in.test").write_text(text)
+    cmd = [str(lmp_binary()), "-in", "in.test", "-log", "log.lammps", "-nocite"]
+    out = subprocess.run(cmd, cwd=workdir, env=lammps_environment(), capture_output=True, text=True, timeout=300)
+    if out.returncode != 0:
+        raise RuntimeError(f"LAMMPS failed ({out.returncode}):\n{out.stdout[-3000:]}\n{out.stderr[-2000:]}")
+    return {m.group(1): float(m.group(2)) for m in re.finditer(r"^RESULT (\S+) (\S+)", out.stdout, re.M)}

@@ -1,0 +1,107 @@
+"""Bad input stops before any simulation, with the key and the allowed range in the message."""
+
+import copy
+
+import pytest
+
+from shearcal.config import (
+    ConfigError, hss_run_name, hss_runs_by_name, load_config, parse_hss_run_name, read_yaml, validate_config,
+)
+from conftest import REPO
+
+
+@pytest.fixture
+def smoke():
+    return read_yaml(REPO / "config" / "smoke.yaml")
+
+
+@pytest.mark.parametrize("profile", ["config.yaml", "smoke.yaml", "paper.yaml"])
+def test_shipped_profiles_are_valid(profile):
+    cfg = load_config(REPO / "config" / profile)
+    assert hss_runs_by_name(cfg)
+
+
+def _set(cfg, path, value):
+    node = cfg
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+
+
+@pytest.mark.parametrize(
+    "path, value, words",
+    [
+        (("material", "youngs_modulus_Pa"), -1.0, ["material.youngs_modulus_Pa", "> 0"]),
+        (("material", "restitution"), 0.0, ["material.restitution", "(0, 1]"]),
+        (("material", "restitution"), 1.1, ["material.restitution", "(0, 1]"]),
+        (("material", "poisson_ratio"), 0.5, ["material.poisson_ratio", "(-1, 0.5)"]),
+        (("hss", "defaults", "rolling_friction"), -0.1, ["hss.defaults.rolling_friction", "[0, 1]"]),
+        (("hss", "defaults", "particles"), 20, ["hss.defaults.particles", ">= 100"]),
+        (("hss", "defaults", "rolling_model"), "magic", ["hss.defaults.rolling_model", "magic"]),
+        (("hss", "defaults", "engine"), "liggghts", ["hss.defaults.engine", "liggghts"]),
+        (("hss", "defaults", "timestep_fraction"), 2.0, ["hss.defaults.timestep_fraction"]),
+        (("hss", "defaults", "inertial_number"), "fast", ["hss.defaults.inertial_number", "number"]),
+        (("runner", "mpi_ranks"), 0, ["runner.mpi_ranks"]),
+    ],
+)
+def test_bad_values_name_key_and_range(smoke, path, value, words):
+    bad = copy.deepcopy(smoke)
+    _set(bad, path, value)
+    with pytest.raises(ConfigError) as err:
+        validate_config(bad)
+    for w in words:
+        assert w in str(err.value)
+
+
+def test_override_in_run_list_is_checked(smoke):
+    bad = copy.deepcopy(smoke)
+    bad["hss"]["runs"].append({"sliding_friction": 0.25, "rolling_friction": -1})
+    with pytest.raises(ConfigError, match=r"hss\.runs\.2\.rolling_friction"):
+        validate_config(bad)
+
+
+def test_engine_and_rolling_model_must_match(smoke):
+    bad = copy.deepcopy(smoke)
+    bad["hss"]["runs"].append({"engine": "native", "rolling_model": "epsd"})
+    with pytest.raises(ConfigError, match="engine 'native' offers none, sds"):
+        validate_config(bad)
+
+
+def test_unknown_key_is_rejected(smoke):
+    bad = copy.deepcopy(smoke)
+    bad["hss"]["defaults"]["shear_rate"] = 1.0
+    with pytest.raises(ConfigError, match="shear_rate"):
+        validate_config(bad)
+
+
+def test_steady_window_must_exist(smoke):
+    bad = copy.deepcopy(smoke)
+    bad["hss"]["defaults"]["steady_strain_min"] = 5.0
+    with pytest.raises(ConfigError, match="steady_strain_min"):
+        validate_config(bad)
+
+
+def test_defaults_are_filled(smoke):
+    cfg = validate_config(smoke)
+    assert cfg["runner"]["max_overlap_fraction"] == 0.05
+    assert cfg["contact"]["rolling_stiffness_factor"] == 1.0
+
+
+def test_yaml_reads_exponents_without_dot_or_sign(tmp_path):
+    p = tmp_path / "x.yaml"
+    p.write_text("a: 2.5e8\nb: 1e-3\nc: 5\nd: '2.5e8'\n")
+    assert read_yaml(p) == {"a": 2.5e8, "b": 1e-3, "c": 5, "d": "2.5e8"}
+
+
+def test_run_name_round_trip(smoke):
+    cfg = validate_config(smoke)
+    for name, run in hss_runs_by_name(cfg).items():
+        parsed = parse_hss_run_name(name)
+        assert hss_run_name({**run, **parsed}) == name
+        assert parsed["particles"] == run["particles"]
+        assert parsed["engine"] == run["engine"]
+
+
+def test_bad_run_name_is_rejected():
+    with pytest.raises(ConfigError):
+        parse_hss_run_name("run_42")

@@ -1,0 +1,67 @@
+"""Failure detection: an unstable or failed LAMMPS run is recorded as such, never as a number."""
+
+import copy
+
+import pytest
+import xarray as xr
+
+from shearcal.config import hss_runs_by_name, read_yaml, validate_config
+from shearcal.hss import run_hss
+from shearcal.runner import classify, run_lammps
+from shearcal.summary import summarize_runs
+from conftest import REPO
+
+pytestmark = pytest.mark.lammps
+
+
+def tiny_config(**overrides):
+    cfg = read_yaml(REPO / "config" / "smoke.yaml")
+    cfg["hss"]["defaults"].update({"particles": 100, **overrides})
+    cfg["hss"]["runs"] = [{}]
+    return validate_config(cfg)
+
+
+def only_run(cfg):
+    (name,) = hss_runs_by_name(cfg)
+    return name
+
+
+def test_time_step_far_above_collision_time_is_unstable(tmp_path):
+    cfg = tiny_config(timestep_rule="t_bc", timestep_fraction=1.0)
+    name = only_run(cfg)
+    ds = run_hss(cfg, name, tmp_path / "run.nc", tmp_path / "log.lammps", ranks=1)
+    assert ds.attrs["status"] == "unstable"
+    assert "fix halt" in ds.attrs["status_reason"] or "lost atoms" in ds.attrs["status_reason"]
+    on_disk = xr.open_dataset(tmp_path / "run.nc")
+    assert on_disk.attrs["status"] == "unstable"
+    summary = summarize_runs([tmp_path / "run.nc"])
+    assert summary["status"].values[0] == "unstable"
+    assert summary["mu_star_mean"].isnull().all()  # never a number
+
+
+def test_lammps_error_is_failed(tmp_path):
+    (tmp_path / "in.bad").write_text("units si\nthis_is_not_a_command 1\n")
+    res = run_lammps(tmp_path / "in.bad", tmp_path / "log.lammps")
+    assert res.status == "failed"
+    assert "Unknown command" in res.reason or "ERROR" in res.reason
+
+
+@pytest.mark.parametrize(
+    "code, text, status",
+    [
+        (0, "...\nSHEARCAL_DONE shear\n", "ok"),
+        (0, "...\n", "failed"),  # ended early without error: not a result
+        (1, "ERROR: Lost atoms: original 300 current 12\n", "unstable"),
+        (1, "ERROR: Fix halt condition for fix-id guard met on step 236 with value 1\n", "unstable"),
+        (3, "SHEARCAL_FAIL pressure never settled: |P/P_objective - 1| = 0.3\n", "failed"),
+        (139, "Segmentation fault\n", "failed"),
+    ],
+)
+def test_classify(code, text, status):
+    assert classify(code, text)[0] == status
+
+
+def test_unknown_run_name_is_an_error(tmp_path):
+    cfg = tiny_config()
+    with pytest.raises(KeyError):
+        run_hss(cfg, "plugin-epsd_mu9_mur0_eta0.3_E1e9_N100_I0.01", tmp_path / "r.nc", tmp_path / "l", 1)

@@ -1,0 +1,88 @@
+"""The smoke profile end to end through Snakemake; reruns do nothing; seeds reproduce."""
+
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shearcal.config import hss_runs_by_name, load_config
+from shearcal.hss import run_hss
+from conftest import REPO
+
+pytestmark = pytest.mark.lammps
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+@pytest.fixture(scope="module")
+def smoke_tree(tmp_path_factory):
+    """A copy of the workflow files in a scratch dir, run once with the smoke profile."""
+    root = tmp_path_factory.mktemp("smoke")
+    for item in ("Snakefile", "workflow", "config", "lammps_inputs"):
+        src = REPO / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, root / item)
+    out = subprocess.run(
+        [*SNAKEMAKE, "--cores", "2", "all", "--configfile", "config/smoke.yaml"],
+        cwd=root, capture_output=True, text=True, timeout=600,
+    )
+    assert out.returncode == 0, out.stderr[-4000:]
+    return root
+
+
+def test_smoke_runs_are_ok_with_finite_mu_star(smoke_tree):
+    summary = xr.open_dataset(smoke_tree / "results/smoke/hss/summary.nc")
+    assert (summary["status"].values == "ok").all(), summary["status_reason"].values
+    mu = summary["mu_star_mean"].values
+    sem = summary["mu_star_sem"].values
+    assert np.isfinite(mu).all() and np.isfinite(sem).all() and (sem > 0).all()
+    # Physics sanity for the tiny, fast smoke system: frictional packings resist shear,
+    # and rolling resistance raises mu* (paper Fig. 7).
+    by_mur = dict(zip(summary["rolling_friction"].values, mu))
+    assert 0.2 < by_mur[0.0] < 0.5
+    assert by_mur[0.2] > by_mur[0.0] + 0.05
+
+
+def test_run_files_carry_units_and_provenance(smoke_tree):
+    (run_nc,) = list((smoke_tree / "results/smoke/hss").glob("*mur0_*/run.nc"))
+    ds = xr.open_dataset(run_nc)
+    for name, var in {**ds.data_vars, **ds.coords}.items():
+        assert "units" in var.attrs and "long_name" in var.attrs, name
+    for key in ("config", "lammps_version", "git_commit", "lammps_input", "wall_time_s", "status"):
+        assert key in ds.attrs
+    assert "22 Jul 2025" in ds.attrs["lammps_version"]
+    assert float(ds["strain"].max()) >= 1.4
+
+
+def test_second_invocation_does_nothing(smoke_tree):
+    out = subprocess.run(
+        [*SNAKEMAKE, "--cores", "2", "all", "--configfile", "config/smoke.yaml", "--dry-run"],
+        cwd=smoke_tree, capture_output=True, text=True, timeout=120,
+    )
+    assert out.returncode == 0
+    assert "Nothing to be done" in out.stdout + out.stderr
+
+
+def test_changing_one_run_reruns_only_that_run(smoke_tree):
+    cfg_text = (smoke_tree / "config/smoke.yaml").read_text()
+    changed = cfg_text.replace("- {sliding_friction: 0.25, rolling_friction: 0.2}",
+                               "- {sliding_friction: 0.25, rolling_friction: 0.2, seed: 7}")
+    assert changed != cfg_text
+    (smoke_tree / "config/changed.yaml").write_text(changed)
+    out = subprocess.run(
+        [*SNAKEMAKE, "--cores", "2", "all", "--configfile", "config/changed.yaml", "--dry-run"],
+        cwd=smoke_tree, capture_output=True, text=True, timeout=120,
+    )
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text[-3000:]
+    assert text.count("rule hss:") == 1, text[-3000:]
+
+
+def test_same_seed_reproduces(tmp_path):
+    cfg = load_config(REPO / "config" / "smoke.yaml")
+    name = sorted(hss_runs_by_name(cfg))[-1]
+    a = run_hss(cfg, name, tmp_path / "a" / "run.nc", tmp_path / "a.log", ranks=1)
+    b = run_hss(cfg, name, tmp_path / "b" / "run.nc", tmp_path / "b.log", ranks=1)
+    assert a.attrs["status"] == b.attrs["status"] == "ok"
+    np.testing.assert_array_equal(a["mu_star"].values, b["mu_star"].values)
