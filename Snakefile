@@ -26,9 +26,11 @@ wildcard_constraints:
 
 
 include: "workflow/rules/hss.smk"
+include: "workflow/rules/benchmark.smk"
 
 
 rule all:
     default_target: True
     input:
         f"{RESULTS}/hss/summary.nc",
+        f"{RESULTS}/benchmark/engines.csv",

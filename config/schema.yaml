@@ -58,6 +58,18 @@ properties:
         description: HSS runs built by rule all; each item overrides any key of hss.defaults.
         items: {$ref: "#/$defs/hss_run_override"}
 
+  benchmark:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Engine/layout speed benchmark (rule benchmark_engines).
+    properties:
+      strain:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: "shear strain timed per case [1] (after the usual compression)"
+
   runner:
     type: object
     additionalProperties: false

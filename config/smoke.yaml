@@ -30,6 +30,8 @@ hss:
   runs:
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.2}
+benchmark:
+  strain: 0.2
 runner:
   mpi_ranks: 1
   progress_every_s: 10

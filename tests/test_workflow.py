@@ -86,3 +86,15 @@ def test_same_seed_reproduces(tmp_path):
     b = run_hss(cfg, name, tmp_path / "b" / "run.nc", tmp_path / "b.log", ranks=1)
     assert a.attrs["status"] == b.attrs["status"] == "ok"
     np.testing.assert_array_equal(a["mu_star"].values, b["mu_star"].values)
+
+
+def test_benchmark_table_has_every_case(smoke_tree):
+    import csv
+
+    rows = list(csv.DictReader(open(smoke_tree / "results/smoke/benchmark/engines.csv")))
+    assert {(r["engine"], r["mpi_ranks"], r["omp_threads"]) for r in rows} >= {
+        ("native", "1", "1"), ("native", "2", "1"), ("native", "1", "2"), ("plugin", "1", "1"), ("plugin", "2", "1"),
+    }
+    for r in rows:
+        assert r["status"] == "ok"
+        assert float(r["atom_steps_per_s"]) > 1e4

@@ -23,6 +23,10 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("summary", help="gather run.nc files into summary.nc")
     p.add_argument("--out", required=True)
     p.add_argument("runs", nargs="+")
+    p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
+    p.add_argument("--config", required=True)
+    p.add_argument("--out", required=True, help="CSV to write")
+    p.add_argument("--strain", type=float, default=0.1)
     args = parser.parse_args(argv)
     try:
         if args.command == "validate":
@@ -37,6 +41,11 @@ def main(argv: list[str] | None = None) -> int:
 
             ds = write_summary([Path(r) for r in args.runs], Path(args.out))
             print(ds[["status", "mu_star_mean", "mu_star_sem"]].to_dataframe().to_string())
+        elif args.command == "benchmark":
+            from .benchmark import run_benchmarks
+
+            for row in run_benchmarks(load_config(args.config), Path(args.out), strain=args.strain):
+                print(row)
     except ConfigError as exc:
         print(f"shearcal: {exc}", file=sys.stderr)
         return 2

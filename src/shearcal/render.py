@@ -116,6 +116,7 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         ])
         shear_start_block = "\n".join([
             "reset_timestep  0",
+            f"variable        kebound equal {_g(s.kinetic_energy_bound)}",
             # Lees-Edwards streaming profile v_x = gamma_dot (z - z_mid) avoids a start-up shock.
             f"velocity        all ramp vx $(-{_g(gd)}*lz/2.0) $({_g(gd)}*lz/2.0) z $(zlo) $(zhi) sum yes units box",
             shear_vars,
@@ -127,6 +128,7 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         setup_block = f"read_restart    {resume_from}"
         compression_block = "# resumed from a restart: compression already done"
         shear_start_block = "\n".join([
+            f"variable        kebound equal {_g(s.kinetic_energy_bound)}",
             frictional,
             shear_vars,
             f"fix             shear all deform 1 xz erate {_g(gd)} {control} remap v flip yes",
@@ -147,7 +149,9 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         particle_volume=_g(math.pi / 6.0 * material.diameter**3),
         shear_rate=_g(gd),
         diameter=_g(material.diameter),
-        kinetic_energy_bound=_g(s.kinetic_energy_bound),
+        compression_kinetic_energy_bound=_g(
+            s.kinetic_energy_bound * max(1.0, run["compression_strain_rate"]) ** 2
+        ),
         overlap_bound=_g(s.overlap_bound),
         thermo_every=s.output_every * 10,
         compression_block=compression_block,

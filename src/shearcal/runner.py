@@ -31,14 +31,20 @@ class LammpsResult:
     atom_steps: float
     ranks: int
     output_tail: list[str] = field(default_factory=list)
+    last_loop_time: float = float("nan")  # s, the last run command (the shear stage)
+    last_loop_atom_steps: float = 0.0
+    pair_fraction: float = float("nan")
 
     @property
     def atom_steps_per_second(self) -> float:
         return self.atom_steps / self.loop_time if self.loop_time > 0 else float("nan")
 
 
-def lammps_command(input_file: Path, log_file: Path, ranks: int) -> list[str]:
+def lammps_command(input_file: Path, log_file: Path, ranks: int, omp_threads: int = 1) -> list[str]:
     lmp = [str(lmp_binary()), "-in", str(Path(input_file).resolve()), "-log", str(Path(log_file).resolve()), "-nocite"]
+    if omp_threads > 1:
+        # OPENMP package: /omp variants where they exist (pair granular has none).
+        lmp += ["-sf", "omp", "-pk", "omp", str(omp_threads)]
     if ranks > 1:
         return [str(mpirun_binary()), "-np", str(ranks), *lmp]
     return lmp
@@ -68,6 +74,7 @@ def run_lammps(
     log_file: Path,
     *,
     ranks: int = 1,
+    omp_threads: int = 1,
     total_steps: int | None = None,
     progress_every: float = 30.0,
     label: str = "",
@@ -75,12 +82,14 @@ def run_lammps(
 ) -> LammpsResult:
     """Run LAMMPS on ``input_file``; stream progress lines; classify the outcome."""
     log_file.parent.mkdir(parents=True, exist_ok=True)
-    cmd = lammps_command(input_file, log_file, ranks)
+    cmd = lammps_command(input_file, log_file, ranks, omp_threads)
+    env = lammps_environment()
+    env["OMP_NUM_THREADS"] = str(omp_threads)
     start = time.monotonic()
     last_report = start
     lines: list[str] = []
     proc = subprocess.Popen(
-        cmd, cwd=input_file.parent, env=lammps_environment(), stdout=subprocess.PIPE,
+        cmd, cwd=input_file.parent, env=env, stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT, text=True, bufsize=1,
     )
     in_shear = False
@@ -109,11 +118,22 @@ def run_lammps(
     text = "\n".join(lines)
     status, reason = classify(returncode, text)
     loop_time = steps = atom_steps = 0.0
-    for m in _LOOP_RE.finditer(text):
+    loops = list(_LOOP_RE.finditer(text))
+    for m in loops:
         loop_time += float(m.group(1))
         steps += int(m.group(3))
         atom_steps += int(m.group(3)) * int(m.group(4))
+    last = loops[-1] if loops else None
     return LammpsResult(
         status=status, reason=reason, returncode=returncode, wall_time=wall, loop_time=loop_time,
         steps=int(steps), atom_steps=atom_steps, ranks=ranks, output_tail=lines[-40:],
+        last_loop_time=float(last.group(1)) if last else float("nan"),
+        last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
+        pair_fraction=_last_pair_fraction(text),
     )
+
+
+def _last_pair_fraction(text: str) -> float:
+    """Share of the last run's loop time spent in Pair (LAMMPS timing breakdown)."""
+    rows = re.findall(r"^Pair\s*\|.*\|\s*([0-9.]+)\s*$", text, re.M)
+    return float(rows[-1]) / 100.0 if rows else float("nan")

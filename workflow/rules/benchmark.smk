@@ -1,0 +1,27 @@
+# Speed of the HSS shear stage per contact engine and parallel layout (MPI ranks x OpenMP threads).
+# The rule takes every core so that nothing else runs beside it: timings are quotable.
+
+
+rule benchmark_engines:
+    """atom-steps/s of native pair granular vs the granular/paper plugin, 1/2 ranks, OpenMP."""
+    input:
+        template="lammps_inputs/hss.in",
+    output:
+        csv=f"{RESULTS}/benchmark/engines.csv",
+    log:
+        f"{LOGS}/benchmark/engines.log",
+    benchmark:
+        f"{BENCH}/benchmark/engines.tsv"
+    params:
+        python=PY,
+        config_file=RESOLVED_CONFIG,
+        strain=CFG["benchmark"]["strain"],
+    threads: workflow.cores
+    resources:
+        mem_mb=2000,
+        runtime=60,
+    conda:
+        "../envs/shearcal.yaml"
+    shell:
+        "{params.python} -m shearcal benchmark --config {params.config_file} --out {output.csv} "
+        "--strain {params.strain} > {log} 2>&1"
