@@ -7,7 +7,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.shearcal-installed
-PLUGIN := src/lammps_plugins/build/shearcal_granular.so
+PLUGIN := $(VENV)/lib/shearcal/shearcal_granular.so
 CORES  ?= 2
 
 .PHONY: setup all test smoke lint clean-results
@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 	touch $@
 
 $(PLUGIN): $(STAMP) $(wildcard src/lammps_plugins/*.cpp src/lammps_plugins/*.h) src/lammps_plugins/Makefile
-	bash src/lammps_plugins/build.sh
+	$(PY) -m shearcal install-plugin
 
 setup: $(STAMP) $(PLUGIN)
 

@@ -4,7 +4,7 @@
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 import sys
 
-from shearcal.config import RUN_NAME_WILDCARD
+from shearcal.config import RUN_NAME_WILDCARD, study_run_names
 from shearcal.workflow_support import load_workflow_config, write_resolved_config
 
 # The interpreter running Snakemake (the project venv) runs the rules too.
@@ -23,10 +23,12 @@ RESOLVED_CONFIG = write_resolved_config(CFG, f"{RESULTS}/config.resolved.yaml")
 
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,
+    study=r"[A-Za-z0-9_]+",
 
 
 include: "workflow/rules/hss.smk"
 include: "workflow/rules/benchmark.smk"
+include: "workflow/rules/studies.smk"
 
 
 rule all:
@@ -34,3 +36,4 @@ rule all:
     input:
         f"{RESULTS}/hss/summary.nc",
         f"{RESULTS}/benchmark/engines.csv",
+        expand(f"{RESULTS}/studies/{{study}}/table.md", study=sorted(CFG["studies"])),

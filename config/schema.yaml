@@ -58,6 +58,32 @@ properties:
         description: HSS runs built by rule all; each item overrides any key of hss.defaults.
         items: {$ref: "#/$defs/hss_run_override"}
 
+  studies:
+    type: object
+    default: {}
+    description: >
+      Named HSS studies (convergence, rolling models, sweeps). Each study's runs are its base
+      overrides (on hss.defaults) combined with every point of every axis in vary (cartesian
+      product); runs with the same physics are shared between studies.
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [vary]
+      properties:
+        compare_with:
+          type: string
+          enum: [none, table3_shear_rate, table4_particle_number, table5_youngs_modulus, table7_rolling_models]
+          default: none
+          description: the paper's table this study is set beside (data/reference/angus2020_tables.yaml)
+        base: {$ref: "#/$defs/hss_run_override"}
+        vary:
+          type: array
+          description: axes; each axis is a list of overrides (one per point)
+          items:
+            type: array
+            minItems: 1
+            items: {$ref: "#/$defs/hss_run_override"}
+
   benchmark:
     type: object
     additionalProperties: false

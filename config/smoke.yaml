@@ -30,6 +30,26 @@ hss:
   runs:
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.2}
+studies:                        # reduced versions of the paper's Tables 3, 4, 5 and 7
+  table3_shear_rate:
+    compare_with: table3_shear_rate
+    vary:
+      - [{inertial_number: 3.0e-3}, {inertial_number: 1.0e-2}, {inertial_number: 3.0e-2}]
+  table4_particle_number:
+    compare_with: table4_particle_number
+    vary:
+      - [{particles: 200}, {particles: 300}, {particles: 500}]
+  table5_youngs_modulus:
+    compare_with: table5_youngs_modulus
+    vary:
+      - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
+  table7_rolling_models:
+    compare_with: table7_rolling_models
+    vary:
+      - [{sliding_friction: 0.25}]
+      - [{rolling_friction: 0.0}, {rolling_friction: 0.1}]
+      - [{rolling_model: cdt}, {rolling_model: epsd, rolling_damping_eta_r: 0.0},
+         {rolling_model: epsd, rolling_damping_eta_r: 0.3}, {rolling_model: epsd2}]
 benchmark:
   strain: 0.2
 runner:

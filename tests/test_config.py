@@ -62,7 +62,7 @@ def test_override_in_run_list_is_checked(smoke):
 
 def test_engine_and_rolling_model_must_match(smoke):
     bad = copy.deepcopy(smoke)
-    bad["hss"]["runs"].append({"engine": "native", "rolling_model": "epsd"})
+    bad["hss"]["runs"].append({"engine": "native", "rolling_model": "epsd", "rolling_friction": 0.2})
     with pytest.raises(ConfigError, match="engine 'native' offers none, sds"):
         validate_config(bad)
 
@@ -105,3 +105,29 @@ def test_run_name_round_trip(smoke):
 def test_bad_run_name_is_rejected():
     with pytest.raises(ConfigError):
         parse_hss_run_name("run_42")
+
+
+def test_runs_without_rolling_share_one_canonical_name(smoke):
+    cfg = copy.deepcopy(smoke)
+    cfg["hss"]["runs"] = [
+        {"rolling_model": "cdt", "rolling_friction": 0.0},
+        {"rolling_model": "epsd", "rolling_damping_eta_r": 0.0, "rolling_friction": 0.0},
+        {"rolling_model": "epsd2", "rolling_friction": 0.1},
+    ]
+    names = list(hss_runs_by_name(validate_config(cfg)))
+    assert len(names) == 2
+    assert names[0].startswith("plugin-none_") and "_mur0_eta0_" in names[0]
+
+
+def test_study_is_the_product_of_its_axes(smoke):
+    from shearcal.config import study_runs
+
+    cfg = copy.deepcopy(smoke)
+    cfg["studies"] = {"grid": {"base": {"particles": 200},
+                               "vary": [[{"sliding_friction": 0.15}, {"sliding_friction": 0.45}],
+                                        [{"rolling_friction": 0.05}, {"rolling_friction": 0.1}, {"rolling_friction": 0.15}]]}}
+    cfg = validate_config(cfg)
+    runs = study_runs(cfg, "grid")
+    assert len(runs) == 6 and all(r["particles"] == 200 for r in runs)
+    assert {(r["sliding_friction"], r["rolling_friction"]) for r in runs} == {
+        (m, r) for m in (0.15, 0.45) for r in (0.05, 0.1, 0.15)}

@@ -17,7 +17,7 @@ import pytest
 
 pytestmark = pytest.mark.lammps
 
-from shearcal.lammps_env import lammps_environment, lmp_binary, mpirun_binary, plugin_library
+from shearcal.lammps_env import build_plugin, lammps_environment, lmp_binary, mpirun_binary
 
 LMP = lmp_binary()
 MPIRUN = mpirun_binary()
@@ -32,8 +32,8 @@ def _env() -> dict:
 
 @pytest.fixture(scope="session")
 def plugin_so() -> str:
-    """The plugin as the pipeline builds it (src/lammps_plugins/build.sh via lammps_env)."""
-    return str(plugin_library())
+    """The plugin built from the current sources (src/lammps_plugins/build.sh)."""
+    return str(build_plugin())
 
 
 def run_lmp(workdir: Path, script: str, nprocs: int = 1, name: str = "in.lmp") -> str:

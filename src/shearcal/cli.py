@@ -12,6 +12,7 @@ from .config import ConfigError, load_config
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="shearcal")
     sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("install-plugin", help="build the granular/paper LAMMPS plugin and install it into this env")
     p = sub.add_parser("validate", help="validate a config file against config/schema.yaml")
     p.add_argument("config")
     p = sub.add_parser("hss", help="run one homogeneous simple shear simulation")
@@ -23,13 +24,24 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("summary", help="gather run.nc files into summary.nc")
     p.add_argument("--out", required=True)
     p.add_argument("runs", nargs="+")
+    p = sub.add_parser("study", help="summary.nc and comparison table (CSV, Markdown) of one study")
+    p.add_argument("--config", required=True)
+    p.add_argument("--study", required=True)
+    p.add_argument("--out-nc", required=True)
+    p.add_argument("--out-csv", required=True)
+    p.add_argument("--out-md", required=True)
+    p.add_argument("runs", nargs="+")
     p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
     p.add_argument("--config", required=True)
     p.add_argument("--out", required=True, help="CSV to write")
     p.add_argument("--strain", type=float, default=0.1)
     args = parser.parse_args(argv)
     try:
-        if args.command == "validate":
+        if args.command == "install-plugin":
+            from .lammps_env import install_plugin
+
+            print(install_plugin())
+        elif args.command == "validate":
             load_config(args.config)
             print(f"{args.config}: valid")
         elif args.command == "hss":
@@ -41,6 +53,16 @@ def main(argv: list[str] | None = None) -> int:
 
             ds = write_summary([Path(r) for r in args.runs], Path(args.out))
             print(ds[["status", "mu_star_mean", "mu_star_sem"]].to_dataframe().to_string())
+        elif args.command == "study":
+            from .studies import study_table, write_table
+            from .summary import write_summary
+
+            cfg = load_config(args.config)
+            ds = write_summary([Path(r) for r in args.runs], Path(args.out_nc))
+            spec = cfg["studies"][args.study]
+            rows = study_table(ds, spec["compare_with"], cfg["material"])
+            write_table(rows, Path(args.out_csv), Path(args.out_md), f"Study {args.study} ({cfg['profile']} profile)")
+            print(Path(args.out_md).read_text())
         elif args.command == "benchmark":
             from .benchmark import run_benchmarks
 

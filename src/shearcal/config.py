@@ -86,9 +86,13 @@ def validate_config(config: dict) -> dict:
             lines.append(f"config key '{_key_path(err)}': {err.message}{_schema_description(schema, err)}")
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines))
     _fill_defaults(config, schema, schema)
+    config.setdefault("studies", {})
     for i, _ in enumerate(config["hss"]["runs"]):
-        run = resolve_hss_run(config, i)
-        _check_run(run, f"hss.runs[{i}]")
+        _check_run(resolve_hss_run(config, i), f"hss.runs[{i}]")
+    for study in config["studies"]:
+        for run in study_runs(config, study):
+            _check_run(run, f"studies.{study} (run {hss_run_name(run)})")
+    hss_runs_by_name(config)  # duplicate names with different settings are an error
     return config
 
 
@@ -123,12 +127,37 @@ def load_config(path: str | Path) -> dict:
     return validate_config(raw)
 
 
+def canonical_run(run: dict) -> dict:
+    """Name irrelevant settings one way: no rolling friction -> model none; no dashpot -> eta_r 0."""
+    run = dict(run)
+    if run["rolling_friction"] == 0:
+        run["rolling_model"] = "none"
+    if run["rolling_model"] in ("none", "cdt"):  # no rolling dashpot in these laws
+        run["rolling_damping_eta_r"] = 0.0
+    return run
+
+
+def merge_run(config: dict, *overrides: dict) -> dict:
+    """hss.defaults, then each override in turn; E from the material unless overridden."""
+    run = dict(config["hss"]["defaults"])
+    for o in overrides:
+        run.update(o)
+    run.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
+    return canonical_run(run)
+
+
 def resolve_hss_run(config: dict, index: int) -> dict:
     """The full parameter set of ``hss.runs[index]`` (defaults, then the run's overrides)."""
-    run = dict(config["hss"]["defaults"])
-    run.update(config["hss"]["runs"][index])
-    run.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
-    return run
+    return merge_run(config, config["hss"]["runs"][index])
+
+
+def study_runs(config: dict, study: str) -> list[dict]:
+    """Runs of ``studies.<study>``: its base overrides, then the cartesian product of its axes."""
+    spec = config["studies"][study]
+    combos: list[list[dict]] = [[]]
+    for axis in spec.get("vary", []):
+        combos = [c + [point] for c in combos for point in axis]
+    return [merge_run(config, spec.get("base", {}), *c) for c in combos]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -185,15 +214,35 @@ def parse_hss_run_name(name: str) -> dict:
 
 
 def hss_runs_by_name(config: dict) -> dict[str, dict]:
-    """All configured HSS runs keyed by name (a duplicate name is a config error)."""
+    """All HSS runs (hss.runs and every study's) keyed by name; the same name twice must mean
+    the same settings (studies share runs that way)."""
     runs: dict[str, dict] = {}
-    for i in range(len(config["hss"]["runs"])):
-        run = resolve_hss_run(config, i)
+    sources = [(f"hss.runs[{i}]", resolve_hss_run(config, i)) for i in range(len(config["hss"]["runs"]))]
+    for study in config.get("studies", {}):
+        sources += [(f"studies.{study}", r) for r in study_runs(config, study)]
+    for where, run in sources:
         name = hss_run_name(run)
         if name in runs and runs[name] != run:
-            raise ConfigError(f"hss.runs[{i}] has the same physics name '{name}' as an earlier run but other settings")
+            raise ConfigError(f"{where}: run '{name}' already exists with other settings (seed, strain, ...)")
         runs[name] = run
     return runs
+
+
+def study_run_names(config: dict, study: str) -> list[str]:
+    return sorted({hss_run_name(r) for r in study_runs(config, study)})
+
+
+def find_hss_run(config: dict, name: str) -> tuple[str, dict]:
+    """(canonical name, run) for ``name``, accepting a non-canonical spelling of a mu_r = 0 run."""
+    runs = hss_runs_by_name(config)
+    if name in runs:
+        return name, runs[name]
+    parsed = parse_hss_run_name(name)
+    if parsed["rolling_friction"] == 0:
+        canonical = hss_run_name(canonical_run({**next(iter(runs.values()), {}), **parsed}))
+        if canonical in runs:
+            return canonical, runs[canonical]
+    raise KeyError(f"no HSS run named {name} in the config (known: {sorted(runs)})")
 
 
 # The same pattern without named groups (Snakemake wildcard constraints use their own groups).

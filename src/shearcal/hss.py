@@ -14,7 +14,7 @@ import xarray as xr
 import yaml
 
 from . import __version__
-from .config import REPO_ROOT, hss_runs_by_name
+from .config import REPO_ROOT, find_hss_run
 from .hss_output import read_series, series_dataset, steady_statistics, write_netcdf_atomic, SUMMARY_VARIABLES
 from .hss_setup import hss_setup
 from .lammps_env import lammps_version
@@ -39,10 +39,7 @@ def _latest_restart(workdir: Path) -> Path | None:
 
 def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -> xr.Dataset:
     """Simulate HSS run ``name`` of ``config`` and write ``out_nc`` (whatever the outcome)."""
-    runs = hss_runs_by_name(config)
-    if name not in runs:
-        raise KeyError(f"no HSS run named {name} in the config (known: {sorted(runs)})")
-    run = runs[name]
+    name, run = find_hss_run(config, name)
     out_nc = Path(out_nc)
     workdir = out_nc.parent / "work"
     workdir.mkdir(parents=True, exist_ok=True)

@@ -70,24 +70,39 @@ def lammps_headers_dir() -> Path:
 
 
 PLUGIN_DIR = Path(__file__).resolve().parents[1] / "lammps_plugins"
+PLUGIN_NAME = "shearcal_granular.so"
 
 
-def plugin_library(build: bool = True) -> Path:
-    """Path of shearcal's LAMMPS plugin (granular/paper), built on first use if needed.
+def installed_plugin_path() -> Path:
+    """Where ``make setup`` installs the plugin: inside this environment, not the source tree."""
+    return Path(sys.prefix) / "lib" / "shearcal" / PLUGIN_NAME
 
-    The README's set-up builds it; building here too keeps a fresh clone's first run working.
-    ``build.sh`` is idempotent (make) and prints the library path.
-    """
-    lib = PLUGIN_DIR / "build" / "shearcal_granular.so"
-    if build:
-        out = subprocess.run(
-            ["bash", str(PLUGIN_DIR / "build.sh")], capture_output=True, text=True, env=lammps_environment()
-        )
-        if out.returncode != 0:
-            raise LammpsNotFound(f"building the LAMMPS plugin failed:\n{out.stderr}")
-        lib = Path(out.stdout.strip().splitlines()[-1])
+
+def build_plugin() -> Path:
+    """Build the plugin from src/lammps_plugins (idempotent ``make``); return the built .so."""
+    out = subprocess.run(["bash", str(PLUGIN_DIR / "build.sh")], capture_output=True, text=True, env=lammps_environment())
+    if out.returncode != 0:
+        raise LammpsNotFound(f"building the LAMMPS plugin failed:\n{out.stderr}")
+    return Path(out.stdout.strip().splitlines()[-1])
+
+
+def install_plugin() -> Path:
+    """Build, then copy atomically to :func:`installed_plugin_path` (running LAMMPS keep theirs)."""
+    built = build_plugin()
+    target = installed_plugin_path()
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_suffix(".so.tmp")
+    shutil.copyfile(built, tmp)
+    os.replace(tmp, target)
+    return target
+
+
+def plugin_library() -> Path:
+    """The installed plugin the pipeline loads. Simulations never build it: parallel jobs
+    would race on one build directory, and a run must not pick up half-edited sources."""
+    lib = installed_plugin_path()
     if not lib.exists():
-        raise LammpsNotFound(f"no LAMMPS plugin at {lib}; run the README's set-up")
+        raise LammpsNotFound(f"no LAMMPS plugin at {lib}; run the README's set-up (make setup)")
     return lib
 
 

@@ -14,7 +14,11 @@ import xarray as xr
 from . import statistics as st
 from .hss_output import SUMMARY_VARIABLES, write_netcdf_atomic
 
+RUN_LABELS = ("engine", "rolling_model")
 RUN_PARAMETERS = {
+    "rolling_damping_eta_r": ("1", "EPSD rolling damping ratio eta_r"),
+    "timestep_fraction": ("1", "time step as a fraction of its reference time"),
+    "strain": ("1", "total shear strain"),
     "sliding_friction": ("1", "inter-particle sliding friction mu"),
     "rolling_friction": ("1", "rolling friction mu_r"),
     "youngs_modulus_Pa": ("Pa", "Young's modulus E"),
@@ -30,6 +34,7 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
             attrs = dict(ds.attrs)
         run = json.loads(attrs["run_parameters"])
         row = {"run": attrs["run_name"], "status": attrs["status"], "status_reason": attrs["status_reason"]}
+        row.update({k: str(run[k]) for k in RUN_LABELS})
         row.update({k: float(run[k]) for k in RUN_PARAMETERS})
         for key in ("wall_time_s", "atom_steps", "atom_steps_per_second", "derived_shear_rate",
                     "derived_inertial_number_rp", "derived_timestep", "derived_binary_collision_time"):

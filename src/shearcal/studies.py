@@ -1,0 +1,133 @@
+"""Study tables: our steady-state results beside the paper's (Tables 3, 4, 5, 7), with cost.
+
+The difference is given in units of the combined uncertainty,
+z = (ours - paper) / sqrt(sem_ours^2 + pm_paper^2), where the paper's +- is its spread over the
+averaging window (a conservative stand-in for its standard error).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .config import REPO_ROOT, read_yaml
+from .material import binary_collision_time, characteristic_velocity
+
+PAPER_TABLES = REPO_ROOT / "data" / "reference" / "angus2020_tables.yaml"
+# Table 7 columns (rolling model, eta_r); a mu_r = 0 run (model none) stands for every column.
+TABLE7_COLUMNS = {"CDT": ("cdt", None), "EPSD_eta0": ("epsd", 0.0), "EPSD_eta0.3": ("epsd", 0.3), "EPSD2": ("epsd2", None)}
+
+
+def paper_tables() -> dict:
+    return read_yaml(PAPER_TABLES)
+
+
+def _rows(summary: xr.Dataset) -> list[dict]:
+    df = summary.to_dataframe().reset_index()
+    return df.to_dict("records")
+
+
+def _z(ours: float, sem: float, paper: float, pm: float) -> float:
+    if not all(math.isfinite(v) for v in (ours, sem, paper, pm)):
+        return float("nan")
+    return (ours - paper) / math.sqrt(sem**2 + pm**2)
+
+
+def _close(a: float, b: float, rel: float = 0.02) -> bool:
+    return abs(a - b) <= rel * abs(b)
+
+
+def _match(row: dict, compare_with: str, paper: dict) -> list[tuple[str, dict]]:
+    """Paper entries this run corresponds to: (label, entry) pairs."""
+    if compare_with == "table3_shear_rate":
+        return [("", e) for e in paper[compare_with] if _close(row["derived_shear_rate"], e["gamma_dot"])]
+    if compare_with == "table4_particle_number":
+        return [("", e) for e in paper[compare_with] if int(row["particles"]) == e["N"]]
+    if compare_with == "table5_youngs_modulus":
+        return [("", e) for e in paper[compare_with] if _close(row["youngs_modulus_Pa"], e["E_GPa"] * 1e9)]
+    if compare_with == "table7_rolling_models":
+        out = []
+        t7 = paper[compare_with]
+        for entry in t7["rows"]:
+            if not (_close(row["sliding_friction"], entry["mu"], 1e-6) and abs(row["rolling_friction"] - entry["mu_r"]) < 1e-9):
+                continue
+            for col, value in zip(t7["columns"], entry["values"]):
+                model, eta = TABLE7_COLUMNS[col]
+                if row["rolling_model"] == "none" or (
+                    row["rolling_model"] == model and (eta is None or abs(row["rolling_damping_eta_r"] - eta) < 1e-9)
+                ):
+                    out.append((col, {"mu_star": value, "mu_star_pm": float("nan")}))
+        return out
+    return []
+
+
+def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[dict]:
+    """One row per (run, matched paper entry); runs without a paper entry get blank paper columns."""
+    paper = paper_tables()
+    table = []
+    for row in _rows(summary):
+        t_bc = binary_collision_time(
+            row["youngs_modulus_Pa"], material["poisson_ratio"], material["density_kg_m3"],
+            0.5 * material["diameter_m"], characteristic_velocity(row["derived_shear_rate"], material["diameter_m"]),
+        )
+        base = {
+            "run": row["run"], "status": row["status"], "engine": row["engine"], "rolling_model": row["rolling_model"],
+            "eta_r": row["rolling_damping_eta_r"], "mu": row["sliding_friction"], "mu_r": row["rolling_friction"],
+            "E_Pa": row["youngs_modulus_Pa"], "N": int(row["particles"]), "I_dp": row["inertial_number"],
+            "I_rp": row["derived_inertial_number_rp"], "gamma_dot_1_per_s": row["derived_shear_rate"],
+            "t_bc_s": t_bc, "dt_s": row["derived_timestep"],
+            "mu_star": row["mu_star_mean"], "mu_star_sem": row["mu_star_sem"], "mu_star_pm": row["mu_star_std"],
+            "phi": row["solid_fraction_mean"], "phi_sem": row["solid_fraction_sem"],
+            "C": row["coordination_mean"], "C_sem": row["coordination_sem"],
+            "wall_s": row["wall_time_s"], "atom_steps": row["atom_steps"], "atom_steps_per_s": row["atom_steps_per_second"],
+        }
+        matches = _match(row, compare_with, paper) or [("", {})]
+        for label, entry in matches:
+            r = dict(base, paper_column=label)
+            for q in ("mu_star", "phi", "C"):
+                p, pm = entry.get(q, float("nan")), entry.get(f"{q}_pm", float("nan"))
+                r[f"paper_{q}"], r[f"paper_{q}_pm"] = p, pm
+                r[f"z_{q}"] = _z(r[q], r[f"{q}_sem"], p, pm if math.isfinite(pm) else 0.0)
+            table.append(r)
+    return table
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return ""
+        return f"{v:.4g}"
+    return str(v)
+
+
+MARKDOWN_COLUMNS = [
+    ("run", "run"), ("status", "status"), ("paper_column", "paper column"), ("I_dp", "I (d_p)"),
+    ("N", "N"), ("E_Pa", "E [Pa]"), ("mu_star", "mu*"), ("mu_star_sem", "SE"), ("paper_mu_star", "paper mu*"),
+    ("paper_mu_star_pm", "paper +-"), ("z_mu_star", "z"), ("phi", "phi"), ("paper_phi", "paper phi"),
+    ("C", "C"), ("paper_C", "paper C"), ("t_bc_s", "t_bc [s]"), ("wall_s", "wall [s]"),
+    ("atom_steps_per_s", "atom-steps/s"),
+]
+
+
+def write_table(rows: list[dict], csv_path: Path, md_path: Path, title: str) -> None:
+    for path in (csv_path, md_path):
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(str(csv_path) + ".tmp")
+    with open(tmp, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["run"])
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, csv_path)
+    lines = [f"# {title}", "", "| " + " | ".join(h for _, h in MARKDOWN_COLUMNS) + " |",
+             "|" + "---|" * len(MARKDOWN_COLUMNS)]
+    for r in rows:
+        lines.append("| " + " | ".join(_fmt(r.get(k, "")) for k, _ in MARKDOWN_COLUMNS) + " |")
+    lines += ["", "z = (ours - paper) / sqrt(SE^2 + paper+-^2). Runs not `ok` carry no numbers."]
+    tmp = Path(str(md_path) + ".tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    os.replace(tmp, md_path)
