@@ -4,7 +4,7 @@
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 import sys
 
-from shearcal.config import RUN_NAME_WILDCARD, study_run_names
+from shearcal.config import RUN_NAME_WILDCARD, hss_run_name, resolve_hss_run, study_run_names
 from shearcal.workflow_support import load_workflow_config, write_resolved_config
 
 # The interpreter running Snakemake (the project venv) runs the rules too.
@@ -20,12 +20,15 @@ RESULTS = f"results/{PROFILE}"
 LOGS = f"logs/{PROFILE}"
 BENCH = f"benchmarks/{PROFILE}"
 RESOLVED_CONFIG = write_resolved_config(CFG, f"{RESULTS}/config.resolved.yaml")
+# The runs listed under hss.runs (studies add theirs through their own tables).
+HSS_RUN_LIST = sorted({hss_run_name(resolve_hss_run(CFG, i)) for i in range(len(CFG["hss"]["runs"]))})
 
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,
     study=r"[A-Za-z0-9_]+",
 
 
+include: "workflow/rules/common.smk"
 include: "workflow/rules/hss.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/studies.smk"
@@ -35,5 +38,6 @@ rule all:
     default_target: True
     input:
         f"{RESULTS}/hss/summary.nc",
+        expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=sorted(HSS_RUNS)),
         f"{RESULTS}/benchmark/engines.csv",
         expand(f"{RESULTS}/studies/{{study}}/table.md", study=sorted(CFG["studies"])),

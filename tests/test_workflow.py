@@ -98,3 +98,28 @@ def test_benchmark_table_has_every_case(smoke_tree):
     for r in rows:
         assert r["status"] == "ok"
         assert float(r["atom_steps_per_s"]) > 1e4
+
+
+def test_every_run_has_a_figure(smoke_tree):
+    runs = sorted((smoke_tree / "results/smoke/hss").glob("*/run.nc"))
+    assert runs
+    for run_nc in runs:
+        png = run_nc.parent / "timeseries.png"
+        assert png.exists() and png.stat().st_size > 10_000
+
+
+def test_study_tables_set_ours_beside_the_paper(smoke_tree):
+    import csv
+
+    rows = list(csv.DictReader(open(smoke_tree / "results/smoke/studies/table5_youngs_modulus/table.csv")))
+    assert len(rows) == 3
+    by_E = {float(r["E_Pa"]): r for r in rows}
+    assert float(by_E[2.5e8]["paper_mu_star"]) == 0.334  # Table 5, E = 0.25 GPa
+    for r in rows:
+        assert r["status"] == "ok"
+        z = float(r["z_mu_star"])
+        expected = (float(r["mu_star"]) - float(r["paper_mu_star"])) / (
+            float(r["mu_star_sem"]) ** 2 + float(r["paper_mu_star_pm"]) ** 2) ** 0.5
+        assert z == pytest.approx(expected)
+    t7 = list(csv.DictReader(open(smoke_tree / "results/smoke/studies/table7_rolling_models/table.csv")))
+    assert {r["paper_column"] for r in t7} == {"CDT", "EPSD_eta0", "EPSD_eta0.3", "EPSD2"}

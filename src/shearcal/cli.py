@@ -24,6 +24,9 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("summary", help="gather run.nc files into summary.nc")
     p.add_argument("--out", required=True)
     p.add_argument("runs", nargs="+")
+    p = sub.add_parser("plot-hss", help="time-series figure of one HSS run")
+    p.add_argument("run_nc")
+    p.add_argument("out_png")
     p = sub.add_parser("study", help="summary.nc and comparison table (CSV, Markdown) of one study")
     p.add_argument("--config", required=True)
     p.add_argument("--study", required=True)
@@ -53,6 +56,10 @@ def main(argv: list[str] | None = None) -> int:
 
             ds = write_summary([Path(r) for r in args.runs], Path(args.out))
             print(ds[["status", "mu_star_mean", "mu_star_sem"]].to_dataframe().to_string())
+        elif args.command == "plot-hss":
+            from .plots import plot_hss_run
+
+            plot_hss_run(Path(args.run_nc), Path(args.out_png))
         elif args.command == "study":
             from .studies import study_table, write_table
             from .summary import write_summary

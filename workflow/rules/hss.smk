@@ -33,10 +33,26 @@ rule hss:
         "--out {output.nc} --log {params.lammps_log} --ranks {threads} > {log} 2>&1"
 
 
+rule hss_figure:
+    """Time series of one run: mu*, pressure hold, phi, C against strain, steady window marked."""
+    input:
+        nc=f"{RESULTS}/hss/{{run}}/run.nc",
+    output:
+        png=report(f"{RESULTS}/hss/{{run}}/timeseries.png", category="HSS runs", caption="../report/hss_run.rst"),
+    log:
+        f"{LOGS}/hss/{{run}}.figure.log",
+    params:
+        python=PY,
+    conda:
+        "../envs/shearcal.yaml"
+    shell:
+        "{params.python} -m shearcal plot-hss {input.nc} {output.png} > {log} 2>&1"
+
+
 rule hss_summary:
     """Steady-state mean, standard error and +- of every configured HSS run."""
     input:
-        runs=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(HSS_RUNS)),
+        runs=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(HSS_RUN_LIST)),
     output:
         nc=f"{RESULTS}/hss/summary.nc",
     log:

@@ -1,10 +1,6 @@
 # Named HSS studies (config: studies): shared HSS runs, one summary and comparison table each.
 
 
-def study_inputs(wildcards):
-    return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=study_run_names(CFG, wildcards.study))
-
-
 rule study:
     """Steady-state summary of a study's runs and its table beside the paper's."""
     input:
