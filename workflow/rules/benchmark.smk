@@ -16,7 +16,7 @@ rule benchmark_engines:
         python=PY,
         config_file=RESOLVED_CONFIG,
         strain=CFG["benchmark"]["strain"],
-    threads: workflow.cores
+    threads: 256  # capped by Snakemake at --cores: the benchmark runs alone
     resources:
         mem_mb=2000,
         runtime=60,
