@@ -40,4 +40,4 @@ rule all:
         f"{RESULTS}/hss/summary.nc",
         expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=sorted(HSS_RUNS)),
         f"{RESULTS}/benchmark/engines.csv",
-        expand(f"{RESULTS}/studies/{{study}}/table.md", study=sorted(CFG["studies"])),
+        expand(f"{RESULTS}/studies/{{study}}/{{file}}", study=sorted(CFG["studies"]), file=["table.md", "figure.png"]),

@@ -70,6 +70,11 @@ properties:
       additionalProperties: false
       required: [vary]
       properties:
+        kind:
+          type: string
+          enum: [table, stability]
+          default: table
+          description: "table: summary beside the paper; stability: classify ok/drifting/unstable, map figure"
         compare_with:
           type: string
           enum: [none, table3_shear_rate, table4_particle_number, table5_youngs_modulus, table7_rolling_models]

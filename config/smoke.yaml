@@ -50,6 +50,13 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
       - [{rolling_friction: 0.0}, {rolling_friction: 0.1}]
       - [{rolling_model: cdt}, {rolling_model: epsd, rolling_damping_eta_r: 0.0},
          {rolling_model: epsd, rolling_damping_eta_r: 0.3}, {rolling_model: epsd2}]
+  stability:                    # deliberately hard cases on a tiny box
+    kind: stability
+    base: {particles: 200, strain: 1.0, steady_strain_min: 0.3}
+    vary:
+      - [{timestep_rule: rayleigh, timestep_fraction: 0.05}, {timestep_rule: rayleigh, timestep_fraction: 0.5},
+         {timestep_rule: t_bc, timestep_fraction: 0.02}, {timestep_rule: t_bc, timestep_fraction: 0.5},
+         {sliding_friction: 1.0}, {rolling_friction: 0.5}, {inertial_number: 0.1}]
 benchmark:
   strain: 0.2
 runner:

@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out-nc", required=True)
     p.add_argument("--out-csv", required=True)
     p.add_argument("--out-md", required=True)
+    p.add_argument("--out-png", required=True)
     p.add_argument("runs", nargs="+")
     p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
     p.add_argument("--config", required=True)
@@ -67,8 +68,24 @@ def main(argv: list[str] | None = None) -> int:
             cfg = load_config(args.config)
             ds = write_summary([Path(r) for r in args.runs], Path(args.out_nc))
             spec = cfg["studies"][args.study]
-            rows = study_table(ds, spec["compare_with"], cfg["material"])
-            write_table(rows, Path(args.out_csv), Path(args.out_md), f"Study {args.study} ({cfg['profile']} profile)")
+            title = f"Study {args.study} ({cfg['profile']} profile)"
+            if spec["kind"] == "stability":
+                from .config import merge_run
+                from .stability import plot_stability, stability_rows
+                from .studies import write_rows
+
+                rows = stability_rows([Path(r) for r in args.runs], merge_run(cfg, spec.get("base", {})))
+                write_rows(rows, Path(args.out_csv), Path(args.out_md), title,
+                           [("case", "case"), ("class", "class"), ("why", "why"), ("timestep_over_t_bc", "dt/t_bc"),
+                            ("timestep_over_rayleigh", "dt/T_R"), ("mu_star", "mu*"), ("run", "run")],
+                           footer=rows[0]["criterion"] if rows else "")
+                plot_stability(rows, Path(args.out_png))
+            else:
+                from .plots import plot_study
+
+                rows = study_table(ds, spec["compare_with"], cfg["material"])
+                write_table(rows, Path(args.out_csv), Path(args.out_md), title)
+                plot_study(rows, Path(args.out_png), title)
             print(Path(args.out_md).read_text())
         elif args.command == "benchmark":
             from .benchmark import run_benchmarks

@@ -67,11 +67,17 @@ def _fill_defaults(instance: Any, schema: dict, root: dict) -> None:
         schema = target
     if not isinstance(instance, dict):
         return
-    for key, sub in schema.get("properties", {}).items():
+    props = schema.get("properties", {})
+    for key, sub in props.items():
         if key not in instance and "default" in sub:
             instance[key] = copy.deepcopy(sub["default"])
         if key in instance:
             _fill_defaults(instance[key], sub, root)
+    extra = schema.get("additionalProperties")
+    if isinstance(extra, dict):
+        for key, value in instance.items():
+            if key not in props:
+                _fill_defaults(value, extra, root)
 
 
 def validate_config(config: dict) -> dict:
@@ -137,13 +143,38 @@ def canonical_run(run: dict) -> dict:
     return run
 
 
+# Settings that are in the name proper (the physics); any other setting that differs from
+# hss.defaults goes into the name's numerics tag, so that two runs never share a name.
+NAMED_KEYS = ("engine", "rolling_model", "rolling_damping_eta_r", "sliding_friction", "rolling_friction",
+              "youngs_modulus_Pa", "particles", "inertial_number")
+_TAGS = {"timestep_fraction": "dt", "timestep_rule": "", "strain": "g", "seed": "s", "pressure_Pa": "P",
+         "steady_strain_min": "w", "output_interval_strain": "out", "initial_solid_fraction": "phi0",
+         "compression_strain_rate": "cr", "pressure_gain": "k"}
+
+
+def numerics_tag(run: dict, defaults: dict) -> str:
+    """Readable tag of the non-physics settings that differ from the defaults ('' if none)."""
+    parts = []
+    if run["timestep_rule"] != defaults["timestep_rule"] or run["timestep_fraction"] != defaults["timestep_fraction"]:
+        parts.append(f"dt{run['timestep_rule'][0]}{format_number(run['timestep_fraction'])}")
+    for key, short in _TAGS.items():
+        if key.startswith("timestep"):
+            continue
+        if run[key] != defaults[key]:
+            parts.append(f"{short}{format_number(run[key])}")
+    return "_".join(parts)
+
+
 def merge_run(config: dict, *overrides: dict) -> dict:
     """hss.defaults, then each override in turn; E from the material unless overridden."""
-    run = dict(config["hss"]["defaults"])
+    defaults = dict(config["hss"]["defaults"])
+    defaults.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
+    run = dict(defaults)
     for o in overrides:
         run.update(o)
-    run.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
-    return canonical_run(run)
+    run = canonical_run(run)
+    run["numerics_tag"] = numerics_tag(run, defaults)
+    return run
 
 
 def resolve_hss_run(config: dict, index: int) -> dict:
@@ -170,6 +201,7 @@ RUN_NAME_PATTERN = (
     r"(?P<engine>native|plugin)-(?P<model>none|sds|cdt|epsd|epsd2)"
     rf"_mu(?P<mu>{_NUMBER})_mur(?P<mur>{_NUMBER})_eta(?P<eta>{_NUMBER})"
     rf"_E(?P<E>{_NUMBER})_N(?P<N>[0-9]+)_I(?P<I>{_NUMBER})"
+    r"(?:__(?P<tag>[A-Za-z0-9.-]+(?:_[A-Za-z0-9.-]+)*))?"
 )
 _RUN_NAME_RE = re.compile(rf"^{RUN_NAME_PATTERN}$")
 
@@ -193,6 +225,7 @@ def hss_run_name(run: dict) -> str:
         f"_eta{format_number(run['rolling_damping_eta_r'])}"
         f"_E{format_number(run['youngs_modulus_Pa'])}_N{int(run['particles'])}"
         f"_I{format_number(run['inertial_number'])}"
+        + (f"__{run['numerics_tag']}" if run.get("numerics_tag") else "")
     )
 
 
@@ -210,6 +243,7 @@ def parse_hss_run_name(name: str) -> dict:
         "youngs_modulus_Pa": float(m["E"]),
         "particles": int(m["N"]),
         "inertial_number": float(m["I"]),
+        "numerics_tag": m["tag"] or "",
     }
 
 

@@ -114,7 +114,8 @@ MARKDOWN_COLUMNS = [
 ]
 
 
-def write_table(rows: list[dict], csv_path: Path, md_path: Path, title: str) -> None:
+def write_rows(rows: list[dict], csv_path: Path, md_path: Path, title: str, columns, footer: str = "") -> None:
+    """A table as CSV (every field) and Markdown (the chosen columns), both written atomically."""
     for path in (csv_path, md_path):
         Path(path).parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(str(csv_path) + ".tmp")
@@ -123,11 +124,16 @@ def write_table(rows: list[dict], csv_path: Path, md_path: Path, title: str) -> 
         writer.writeheader()
         writer.writerows(rows)
     os.replace(tmp, csv_path)
-    lines = [f"# {title}", "", "| " + " | ".join(h for _, h in MARKDOWN_COLUMNS) + " |",
-             "|" + "---|" * len(MARKDOWN_COLUMNS)]
+    lines = [f"# {title}", "", "| " + " | ".join(h for _, h in columns) + " |", "|" + "---|" * len(columns)]
     for r in rows:
-        lines.append("| " + " | ".join(_fmt(r.get(k, "")) for k, _ in MARKDOWN_COLUMNS) + " |")
-    lines += ["", "z = (ours - paper) / sqrt(SE^2 + paper+-^2). Runs not `ok` carry no numbers."]
+        lines.append("| " + " | ".join(_fmt(r.get(k, "")) for k, _ in columns) + " |")
+    if footer:
+        lines += ["", footer]
     tmp = Path(str(md_path) + ".tmp")
     tmp.write_text("\n".join(lines) + "\n")
     os.replace(tmp, md_path)
+
+
+def write_table(rows: list[dict], csv_path: Path, md_path: Path, title: str) -> None:
+    write_rows(rows, csv_path, md_path, title, MARKDOWN_COLUMNS,
+               footer="z = (ours - paper) / sqrt(SE^2 + paper+-^2). Runs not `ok` carry no numbers.")

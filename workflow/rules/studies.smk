@@ -9,6 +9,7 @@ rule study:
         nc=f"{RESULTS}/studies/{{study}}/summary.nc",
         csv=f"{RESULTS}/studies/{{study}}/table.csv",
         md=f"{RESULTS}/studies/{{study}}/table.md",
+        png=report(f"{RESULTS}/studies/{{study}}/figure.png", category="Studies", caption="../report/study.rst"),
     log:
         f"{LOGS}/studies/{{study}}.log",
     params:
@@ -18,4 +19,4 @@ rule study:
         "../envs/shearcal.yaml"
     shell:
         "{params.python} -m shearcal study --config {params.config_file} --study {wildcards.study} "
-        "--out-nc {output.nc} --out-csv {output.csv} --out-md {output.md} {input.runs} > {log} 2>&1"
+        "--out-nc {output.nc} --out-csv {output.csv} --out-md {output.md} --out-png {output.png} {input.runs} > {log} 2>&1"
