@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal.config import hss_runs_by_name, load_config
+from shearcal.config import hss_run_name, load_config, resolve_hss_run
 from shearcal.hss import run_hss
 from conftest import REPO
 
@@ -20,7 +20,7 @@ pytestmark = pytest.mark.lammps
 def test_killed_run_resumes_from_restart(tmp_path):
     cfg_path = REPO / "config" / "smoke.yaml"
     cfg = load_config(cfg_path)
-    name = sorted(hss_runs_by_name(cfg))[-1]  # the mu_r = 0 run
+    name = hss_run_name(resolve_hss_run(cfg, 0))  # hss.runs[0]: mu_r = 0, strain 1.5
     out = tmp_path / name / "run.nc"
     cmd = [sys.executable, "-m", "shearcal", "hss", "--config", str(cfg_path), "--run", name,
            "--out", str(out), "--log", str(tmp_path / "log.lammps")]

@@ -18,6 +18,7 @@ def tiny_config(**overrides):
     cfg = read_yaml(REPO / "config" / "smoke.yaml")
     cfg["hss"]["defaults"].update({"particles": 100, **overrides})
     cfg["hss"]["runs"] = [{}]
+    cfg["studies"] = {}
     return validate_config(cfg)
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal.config import hss_runs_by_name, load_config
+from shearcal.config import hss_run_name, load_config, resolve_hss_run
 from shearcal.hss import run_hss
 from conftest import REPO
 
@@ -45,7 +45,8 @@ def test_smoke_runs_are_ok_with_finite_mu_star(smoke_tree):
 
 
 def test_run_files_carry_units_and_provenance(smoke_tree):
-    (run_nc,) = list((smoke_tree / "results/smoke/hss").glob("*mur0_*/run.nc"))
+    cfg = load_config(smoke_tree / "config/smoke.yaml")
+    run_nc = smoke_tree / "results/smoke/hss" / hss_run_name(resolve_hss_run(cfg, 0)) / "run.nc"
     ds = xr.open_dataset(run_nc)
     for name, var in {**ds.data_vars, **ds.coords}.items():
         assert "units" in var.attrs and "long_name" in var.attrs, name
@@ -81,7 +82,7 @@ def test_changing_one_run_reruns_only_that_run(smoke_tree):
 
 def test_same_seed_reproduces(tmp_path):
     cfg = load_config(REPO / "config" / "smoke.yaml")
-    name = sorted(hss_runs_by_name(cfg))[-1]
+    name = hss_run_name(resolve_hss_run(cfg, 0))
     a = run_hss(cfg, name, tmp_path / "a" / "run.nc", tmp_path / "a.log", ranks=1)
     b = run_hss(cfg, name, tmp_path / "b" / "run.nc", tmp_path / "b.log", ranks=1)
     assert a.attrs["status"] == b.attrs["status"] == "ok"

@@ -5,7 +5,13 @@ LMPINC    ?= $(VENV)/lib/python3.11/site-packages/lammps/include/lammps
 MPIINC    ?= $(VENV)/include
 BUILDDIR  ?= $(CURDIR)/build
 CXX       ?= g++
-CXXFLAGS  ?= -O3 -std=c++17 -fPIC -Wall -Wextra -Wno-unused-parameter
+# x86-64-v2 (SSE4.2; no AVX/FMA, so results are bitwise those of generic x86-64):
+# runs on any x86_64 CPU since ~2009.  -fno-math-errno lets sqrt() be one instruction.
+# The pair kernel has a second, AVX build selected at run time (see pair_granular_paper.cpp).
+# SLP vectorization is off: on the 3-component kernel it only adds shuffles and spills
+# (+13-15 % instructions, measured with callgrind).
+ARCHFLAGS ?= -march=x86-64-v2
+CXXFLAGS  ?= -O3 $(ARCHFLAGS) -fno-math-errno -fno-tree-slp-vectorize -std=c++17 -fPIC -Wall -Wextra -Wno-unused-parameter
 DEFS      = -DLAMMPS_SMALLBIG -DLAMMPS_GZIP -DLAMMPS_JPEG
 
 SRC = plugin.cpp pair_granular_paper.cpp fix_paper_history.cpp

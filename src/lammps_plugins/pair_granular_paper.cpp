@@ -16,6 +16,7 @@
 #include "utils.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -28,32 +29,7 @@ constexpr double ROOTTHREEBYTWO = 1.22474487139158894067;      // sqrt(3/2)
 constexpr double MY_PI = 3.14159265358979323846;
 constexpr double EPSILON = 1e-10;
 constexpr int NV = FixPaperHistory::NVAL;
-constexpr int MAXP = FixPaperHistory::MAXPARTNER;
 
-inline double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline double len3(const double *a) { return sqrt(dot3(a, a)); }
-inline void scale3(double s, double *a) { a[0] *= s; a[1] *= s; a[2] *= s; }
-inline void scale3(double s, const double *a, double *b) { b[0] = s * a[0]; b[1] = s * a[1]; b[2] = s * a[2]; }
-inline void add3(const double *a, const double *b, double *c) { c[0] = a[0] + b[0]; c[1] = a[1] + b[1]; c[2] = a[2] + b[2]; }
-inline void sub3(const double *a, const double *b, double *c) { c[0] = a[0] - b[0]; c[1] = a[1] - b[1]; c[2] = a[2] - b[2]; }
-inline void cross3(const double *a, const double *b, double *c)
-{
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
-// project v onto the plane normal to unit vector n and restore its magnitude
-inline void rotate_rescale_vec(double *v, const double *n)
-{
-  double tmp[3];
-  double rsht = dot3(v, n);
-  double shrmag = len3(v);
-  scale3(rsht, n, tmp);
-  sub3(v, tmp, v);
-  double prjmag = len3(v);
-  double s = (prjmag > 0) ? shrmag / prjmag : 0.0;
-  scale3(s, v);
-}
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -74,10 +50,15 @@ PairGranularPaper::PairGranularPaper(LAMMPS *lmp) : Pair(lmp)
   maxrad = nullptr;
   tdamp_flag = 1;
   fncrit_mode = FNCRIT_CLIP;
-  nmax_scratch = 0;
-  new_np = nullptr;
-  new_partner = nullptr;
-  new_values = nullptr;
+  coef = nullptr;
+  roll_uniform = ROLL_NONE;
+  // the kernel is also compiled for AVX (3-operand VEX encoding, no FMA, so the
+  // results are bitwise those of the SSE build); picked at run time.
+  // SHEARCAL_GRANPAPER_NOAVX=1 forces the generic x86-64-v2 build.
+  __builtin_cpu_init();
+  use_avx = __builtin_cpu_supports("avx") ? 1 : 0;
+  const char *noavx = getenv("SHEARCAL_GRANPAPER_NOAVX");
+  if (noavx && noavx[0] && strcmp(noavx, "0") != 0) use_avx = 0;
   fix_history = nullptr;
   std::string id = "GRANPAPER_HISTORY_" + std::to_string(instance_me);
   fix_id = utils::strdup(id);
@@ -103,9 +84,7 @@ PairGranularPaper::~PairGranularPaper()
     memory->destroy(dampc);
     delete[] maxrad;
   }
-  memory->destroy(new_np);
-  memory->destroy(new_partner);
-  memory->destroy(new_values);
+  delete[] coef;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -129,6 +108,7 @@ void PairGranularPaper::allocate()
   memory->create(kt8, n, n, "pair:kt8");
   memory->create(dampc, n, n, "pair:dampc");
   maxrad = new double[n];
+  coef = new Coef[n * n]();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -231,6 +211,7 @@ void PairGranularPaper::init_style()
     error->all(FLERR, "Pair granular/paper requires newton pair off (per-atom history design)");
 
   neighbor->add_request(this, NeighConst::REQ_SIZE);
+  roll_uniform = -2;    // set by init_one
 
   // companion history fix
   Fix *f = modify->get_fix_by_id(fix_id);
@@ -268,253 +249,356 @@ double PairGranularPaper::init_one(int i, int j)
   kn43[j][i] = kn43[i][j];
   kt8[j][i] = kt8[i][j];
   dampc[j][i] = dampc[i][j];
+
+  // kernel constants (same for i-j and j-i)
+  Coef c;
+  c.kn43 = kn43[i][j];
+  c.kt8 = kt8[i][j];
+  c.dampn = dampc[i][j] * sqrt(kn43[i][j]);
+  c.dampt = dampc[i][j] / ROOTTHREEBYTWO * sqrt(kt8[i][j]);
+  c.mu = mu[i][j];
+  c.mur = mur[i][j];
+  c.krc = 2.25 * kn43[i][j] * mur[i][j] * mur[i][j];
+  c.etar2 = etar[i][j] * 2.0;
+  c.roll = rollmodel[i][j];
+  c.pad = 0;
+  const int n = atom->ntypes + 1;
+  coef[i * n + j] = c;
+  coef[j * n + i] = c;
+  if (roll_uniform == -2) roll_uniform = c.roll;
+  else if (roll_uniform != c.roll) roll_uniform = -1;
   return maxrad[i] + maxrad[j];
 }
 
 /* ----------------------------------------------------------------------
-   contact kernel.  dx = x_i - x_j.  h[0..2] = tangential displacement xi,
-   h[3..5] = EPSD rolling spring torque, both in i's perspective.
+   contact kernel (one touching pair).  (dx,dy,dz) = x_i - x_j.
+   h[0..2] = tangential displacement xi, h[3..5] = EPSD rolling spring torque,
+   both in i's perspective, updated in place.
+   ROLL = ROLL_NONE/CDT/EPSD/EPSD2: every type pair uses that model,
+   ROLL = -1: the rolling model of the type pair is selected at run time.
+   UPD = 0 at setup: histories are not incremented.
 ------------------------------------------------------------------------- */
 
-void PairGranularPaper::contact(int i, int j, int itype, int jtype, const double *dx, double rsq,
-                                double *h, int upd, Result &res)
-{
-  double **v = atom->v;
-  double **omega = atom->omega;
-  double *radius = atom->radius;
-  double *rmass = atom->rmass;
-  const double dt = update->dt;
+namespace {
+struct KOut {
+  double fx, fy, fz;       // force on i
+  double tix, tiy, tiz;    // torque on i
+  double tjx, tjy, tjz;    // torque on j
+  double fn, fs2, M2, delta;
+};
 
-  const double radi = radius[i], radj = radius[j];
+template <int ROLL, int UPD>
+inline __attribute__((always_inline)) void
+kernel(const PairGranularPaper::Coef &c, const int tdamp, const double fnsign, const double dt,
+       const double dx, const double dy, const double dz, const double rsq, const double radi,
+       const double radj, const double mi, const double mj, const double *vi, const double *vj,
+       const double *wi, const double *wj, double *__restrict h, KOut &o)
+{
   const double radsum = radi + radj;
   const double r = sqrt(rsq);
   const double rinv = 1.0 / r;
   const double delta = radsum - r;
   const double Reff = radi * radj / radsum;
-  const double dR = delta * Reff;
-  double nx[3];
-  scale3(rinv, dx, nx);
+  const double meff = mi * mj / (mi + mj);
+  const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
 
-  double vr[3], vn[3], vt[3], wr[3], tmp[3], vtr[3];
-  sub3(v[i], v[j], vr);
-  const double vnnr = dot3(vr, nx);
-  scale3(vnnr, nx, vn);
-  sub3(vr, vn, vt);
-  wr[0] = radi * omega[i][0] + radj * omega[j][0];
-  wr[1] = radi * omega[i][1] + radj * omega[j][1];
-  wr[2] = radi * omega[i][2] + radj * omega[j][2];
-  cross3(wr, nx, tmp);
-  sub3(vt, tmp, vtr);
+  // relative velocity, its normal part, tangential part incl. rotation
+  const double vrx = vi[0] - vj[0], vry = vi[1] - vj[1], vrz = vi[2] - vj[2];
+  const double vnnr = vrx * nx + vry * ny + vrz * nz;
+  const double wrx = radi * wi[0] + radj * wj[0];
+  const double wry = radi * wi[1] + radj * wj[1];
+  const double wrz = radi * wi[2] + radj * wj[2];
+  const double vtrx = (vrx - vnnr * nx) - (wry * nz - wrz * ny);
+  const double vtry = (vry - vnnr * ny) - (wrz * nx - wrx * nz);
+  const double vtrz = (vrz - vnnr * nz) - (wrx * ny - wry * nx);
 
-  const double meff = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
-  const double a = sqrt(dR);    // contact radius sqrt(r* delta)
+  // normal: Hertz + viscoelastic damping; a = sqrt(r* delta), S_n m* ~ m* a
+  const double a = sqrt(delta * Reff);
+  const double sma = sqrt(meff * a);
+  const double Fne = c.kn43 * a * delta;
+  const double Fntot = Fne - c.dampn * sma * vnnr;
+  // fncrit abs: max(F, -F) = |F|;  clip: max(F, +0) (fnsign = -1 or 0; "+ 0.0" turns -0 into +0)
+  const double sF = fnsign * Fntot + 0.0;
+  const double Fncrit = (Fntot > sF) ? Fntot : sF;
 
-  // normal: Hertz + viscoelastic damping
-  const double Fne = kn43[itype][jtype] * a * delta;
-  const double damp_prefactor = dampc[itype][jtype] * sqrt(meff * Fne / delta);
-  const double Fdamp = -damp_prefactor * vnnr;
-  const double Fntot = Fne + Fdamp;
-  double Fncrit = (fncrit_mode == FNCRIT_ABS) ? fabs(Fntot) : (Fntot > 0.0 ? Fntot : 0.0);
-
-  // tangential: Mindlin spring (k_t = 8 G* a) with incremental history
-  const double kt = kt8[itype][jtype] * a;
-  const double Fscrit = mu[itype][jtype] * Fncrit;
-  double *xi = h;
-  if (upd) {
-    double rsht = dot3(xi, nx);
-    if (fabs(rsht) * kt > EPSILON * Fscrit) rotate_rescale_vec(xi, nx);
-    scale3(dt, vtr, tmp);
-    add3(xi, tmp, xi);
+  // tangential: Mindlin spring (k_t = 8 G* a), incremental history
+  const double kt = c.kt8 * a;
+  const double Fscrit = c.mu * Fncrit;
+  double xx = h[0], xy = h[1], xz = h[2];
+  if (UPD) {
+    const double rsht = xx * nx + xy * ny + xz * nz;
+    if (fabs(rsht) * kt > EPSILON * Fscrit) {
+      // rotate onto the tangent plane, keep the magnitude
+      const double shr2 = xx * xx + xy * xy + xz * xz;
+      xx -= rsht * nx;
+      xy -= rsht * ny;
+      xz -= rsht * nz;
+      const double prj2 = xx * xx + xy * xy + xz * xz;
+      const double s = (prj2 > 0.0) ? sqrt(shr2 / prj2) : 0.0;
+      xx *= s;
+      xy *= s;
+      xz *= s;
+    }
+    xx += dt * vtrx;
+    xy += dt * vtry;
+    xz += dt * vtrz;
   }
-  double fs[3];
-  scale3(-kt, xi, fs);
-  double magfs = len3(fs);
+  double fsx = -kt * xx, fsy = -kt * xy, fsz = -kt * xz;
+  const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
   if (Fscrit <= 0.0) {
     // zero Coulomb limit (mu = 0 or no compressive normal force): no tangential force
-    fs[0] = fs[1] = fs[2] = 0.0;
-    xi[0] = xi[1] = xi[2] = 0.0;
-  } else if (magfs > Fscrit) {
+    fsx = fsy = fsz = 0.0;
+    xx = xy = xz = 0.0;
+  } else if (fs2 > Fscrit * Fscrit) {
     // sliding: rescale the spring to the Coulomb limit, no tangential damping
-    if (len3(xi) != 0.0) {
-      scale3(Fscrit / magfs, fs);
-      scale3(-1.0 / kt, fs, xi);
-    } else {
-      fs[0] = fs[1] = fs[2] = 0.0;
-    }
-  } else if (tdamp_flag) {
-    // sticking: add tangential damping 2 sqrt(5/6) |beta| sqrt(S_t m*) with S_t = k_t
-    const double damp_t = dampc[itype][jtype] / ROOTTHREEBYTWO * sqrt(meff * kt);
-    fs[0] -= damp_t * vtr[0];
-    fs[1] -= damp_t * vtr[1];
-    fs[2] -= damp_t * vtr[2];
+    // (fs2 > 0 here, so xi != 0)
+    const double s = Fscrit / sqrt(fs2);
+    fsx *= s;
+    fsy *= s;
+    fsz *= s;
+    const double mkinv = -1.0 / kt;
+    xx = mkinv * fsx;
+    xy = mkinv * fsy;
+    xz = mkinv * fsz;
+  } else if (tdamp) {
+    // sticking: tangential damping 2 sqrt(5/6) |beta| sqrt(k_t m*)
+    const double damp_t = c.dampt * sma;
+    fsx -= damp_t * vtrx;
+    fsy -= damp_t * vtry;
+    fsz -= damp_t * vtrz;
   }
+  h[0] = xx;
+  h[1] = xy;
+  h[2] = xz;
 
   // forces and torques (same lever-arm convention as LAMMPS pair granular)
-  res.fn = Fntot;
-  res.fs[0] = fs[0];
-  res.fs[1] = fs[1];
-  res.fs[2] = fs[2];
-  scale3(Fntot, nx, res.fx);
-  add3(res.fx, fs, res.fx);
-  cross3(nx, fs, res.ti);
-  scale3(-1.0, res.ti);
-  res.tj[0] = res.ti[0];
-  res.tj[1] = res.ti[1];
-  res.tj[2] = res.ti[2];
-  scale3(radi - 0.5 * delta, res.ti);
-  scale3(radj - 0.5 * delta, res.tj);
+  o.fx = Fntot * nx + fsx;
+  o.fy = Fntot * ny + fsy;
+  o.fz = Fntot * nz + fsz;
+  const double tx = -(ny * fsz - nz * fsy);
+  const double ty = -(nz * fsx - nx * fsz);
+  const double tz = -(nx * fsy - ny * fsx);
+  const double li = radi - 0.5 * delta, lj = radj - 0.5 * delta;
+  o.tix = tx * li;
+  o.tiy = ty * li;
+  o.tiz = tz * li;
+  o.tjx = tx * lj;
+  o.tjy = ty * lj;
+  o.tjz = tz * lj;
+  o.fn = Fntot;
+  o.fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
+  o.M2 = 0.0;
+  o.delta = delta;
 
   // rolling resistance
-  const int roll = rollmodel[itype][jtype];
-  double *Mk = h + 3;
-  double M[3] = {0.0, 0.0, 0.0};
-  if (roll != ROLL_NONE) {
-    double relrot[3], wrel[3];
-    sub3(omega[i], omega[j], relrot);
-    scale3(dot3(relrot, nx), nx, tmp);
-    sub3(relrot, tmp, wrel);    // projected on the tangent plane
-    const double wmag = len3(wrel);
-    const double Mmax = mur[itype][jtype] * Reff * Fncrit;
-    if (roll == ROLL_CDT) {
-      if (wmag * dt > 1e-15) scale3(-Mmax / wmag, wrel, M);
-      Mk[0] = Mk[1] = Mk[2] = 0.0;
+  const int roll = (ROLL >= 0) ? ROLL : c.roll;
+  if (roll != PairGranularPaper::ROLL_NONE) {
+    const double rrx = wi[0] - wj[0], rry = wi[1] - wj[1], rrz = wi[2] - wj[2];
+    const double rrn = rrx * nx + rry * ny + rrz * nz;
+    const double wlx = rrx - rrn * nx, wly = rry - rrn * ny, wlz = rrz - rrn * nz;
+    const double Mmax = c.mur * Reff * Fncrit;
+    double Mx = 0.0, My = 0.0, Mz = 0.0;
+    if (roll == PairGranularPaper::ROLL_CDT) {
+      const double wmag = sqrt(wlx * wlx + wly * wly + wlz * wlz);
+      if (wmag * dt > 1e-15) {
+        const double s = -Mmax / wmag;
+        Mx = s * wlx;
+        My = s * wly;
+        Mz = s * wlz;
+      }
+      h[3] = h[4] = h[5] = 0.0;
     } else {
-      double kr;
-      if (roll == ROLL_EPSD) {
-        const double kn = kn43[itype][jtype] * a;    // = Fne/delta
-        kr = 2.25 * kn * mur[itype][jtype] * mur[itype][jtype] * Reff * Reff;
-      } else {
-        kr = kt * Reff * Reff;
+      const double kr = (roll == PairGranularPaper::ROLL_EPSD) ? c.krc * a * Reff * Reff
+                                                                 : kt * Reff * Reff;
+      double mx = h[3], my = h[4], mz = h[5];
+      if (UPD) {
+        const double m2 = mx * mx + my * my + mz * mz;
+        if (m2 > 0.0) {
+          const double rsht = mx * nx + my * ny + mz * nz;
+          mx -= rsht * nx;
+          my -= rsht * ny;
+          mz -= rsht * nz;
+          const double prj2 = mx * mx + my * my + mz * mz;
+          const double s = (prj2 > 0.0) ? sqrt(m2 / prj2) : 0.0;
+          mx *= s;
+          my *= s;
+          mz *= s;
+        }
+        const double kdt = -kr * dt;
+        mx += kdt * wlx;
+        my += kdt * wly;
+        mz += kdt * wlz;
       }
-      if (upd) {
-        if (dot3(Mk, Mk) > 0.0) rotate_rescale_vec(Mk, nx);
-        scale3(-kr * dt, wrel, tmp);
-        add3(Mk, tmp, Mk);
+      const double mag2 = mx * mx + my * my + mz * mz;
+      if (mag2 > Mmax * Mmax) {
+        const double s = Mmax / sqrt(mag2);
+        mx *= s;
+        my *= s;
+        mz *= s;
       }
-      const double mag = len3(Mk);
-      if (mag > Mmax) {
-        if (mag > 0.0) scale3(Mmax / mag, Mk);
-      }
-      // viscous rolling damping, applied always (f = 1)
-      const double Ii = 1.4 * rmass[i] * radi * radi;    // I + m r^2, solid sphere
-      const double Ij = 1.4 * rmass[j] * radj * radj;
-      const double Ir = 1.0 / (1.0 / Ii + 1.0 / Ij);
-      const double Cr = etar[itype][jtype] * 2.0 * sqrt(Ir * kr);
-      M[0] = Mk[0] - Cr * wrel[0];
-      M[1] = Mk[1] - Cr * wrel[1];
-      M[2] = Mk[2] - Cr * wrel[2];
+      h[3] = mx;
+      h[4] = my;
+      h[5] = mz;
+      // viscous rolling damping, applied always (f = 1); I + m r^2 = 1.4 m r^2
+      const double Ii = 1.4 * mi * radi * radi;
+      const double Ij = 1.4 * mj * radj * radj;
+      const double Ir = Ii * Ij / (Ii + Ij);
+      const double Cr = c.etar2 * sqrt(Ir * kr);
+      Mx = mx - Cr * wlx;
+      My = my - Cr * wly;
+      Mz = mz - Cr * wlz;
     }
-    add3(res.ti, M, res.ti);
-    sub3(res.tj, M, res.tj);
+    o.tix += Mx;
+    o.tiy += My;
+    o.tiz += Mz;
+    o.tjx -= Mx;
+    o.tjy -= My;
+    o.tjz -= Mz;
+    o.M2 = Mx * Mx + My * My + Mz * Mz;
   } else {
-    Mk[0] = Mk[1] = Mk[2] = 0.0;
+    h[3] = h[4] = h[5] = 0.0;
   }
-  svector[0] = Fntot;
-  svector[1] = len3(fs);
-  svector[2] = len3(M);
-  svector[3] = delta;
 }
 
+typedef double dbl3[3];
+}    // namespace
+
 /* ---------------------------------------------------------------------- */
+
+template <int ROLL, int UPD, int EVFLAG>
+inline __attribute__((always_inline)) void PairGranularPaper::eval()
+{
+  const dbl3 *__restrict x = (const dbl3 *) atom->x[0];
+  const dbl3 *__restrict v = (const dbl3 *) atom->v[0];
+  const dbl3 *__restrict omega = (const dbl3 *) atom->omega[0];
+  dbl3 *__restrict f = (dbl3 *) atom->f[0];
+  dbl3 *__restrict torque = (dbl3 *) atom->torque[0];
+  const double *__restrict radius = atom->radius;
+  const double *__restrict rmass = atom->rmass;
+  const int *__restrict type = atom->type;
+  const int nlocal = atom->nlocal;
+  const double dt = update->dt;
+  const int tdamp = tdamp_flag;
+  const double fnsign = (fncrit_mode == FNCRIT_ABS) ? -1.0 : 0.0;
+  const int ntp1 = atom->ntypes + 1;
+
+  double *__restrict hist = fix_history->nbr_hist;
+  unsigned char *__restrict touch = fix_history->nbr_touch;
+  const bigint *off = fix_history->nbr_off;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi0 = x[i][0], xi1 = x[i][1], xi2 = x[i][2];
+    const double radi = radius[i];
+    const double mi = rmass[i];
+    const Coef *ci = coef + type[i] * ntp1;
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    const bigint k0 = off[ii];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const bigint k = k0 + jj;
+      const double dx = xi0 - x[j][0];
+      const double dy = xi1 - x[j][1];
+      const double dz = xi2 - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radj = radius[j];
+      const double radsum = radi + radj;
+      if (rsq >= radsum * radsum) {
+        // not touching: the contact (if any) is broken, its history is cleared
+        if (touch[k]) {
+          touch[k] = 0;
+          double *h = hist + k * NV;
+          h[0] = h[1] = h[2] = h[3] = h[4] = h[5] = 0.0;
+        }
+        continue;
+      }
+      touch[k] = 1;
+
+      KOut o;
+      kernel<ROLL, UPD>(ci[type[j]], tdamp, fnsign, dt, dx, dy, dz, rsq, radi, radj, mi, rmass[j],
+                        v[i], v[j], omega[i], omega[j], hist + k * NV, o);
+
+      fxi += o.fx;
+      fyi += o.fy;
+      fzi += o.fz;
+      txi += o.tix;
+      tyi += o.tiy;
+      tzi += o.tiz;
+      if (j < nlocal) {
+        f[j][0] -= o.fx;
+        f[j][1] -= o.fy;
+        f[j][2] -= o.fz;
+        torque[j][0] += o.tjx;
+        torque[j][1] += o.tjy;
+        torque[j][2] += o.tjz;
+      }
+      if (EVFLAG) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, o.fx, o.fy, o.fz, dx, dy, dz);
+    }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
+    torque[i][0] += txi;
+    torque[i][1] += tyi;
+    torque[i][2] += tzi;
+  }
+}
+
+template <int ROLL, int UPD, int EVFLAG> __attribute__((noinline)) void PairGranularPaper::eval_sse()
+{
+  eval<ROLL, UPD, EVFLAG>();
+}
+
+template <int ROLL, int UPD, int EVFLAG>
+__attribute__((noinline, target("avx"))) void PairGranularPaper::eval_avx()
+{
+  eval<ROLL, UPD, EVFLAG>();
+}
+
+template <int ROLL> void PairGranularPaper::dispatch(int upd, int ev)
+{
+  if (use_avx) {
+    if (upd) {
+      if (ev) eval_avx<ROLL, 1, 1>();
+      else eval_avx<ROLL, 1, 0>();
+    } else {
+      if (ev) eval_avx<ROLL, 0, 1>();
+      else eval_avx<ROLL, 0, 0>();
+    }
+  } else {
+    if (upd) {
+      if (ev) eval_sse<ROLL, 1, 1>();
+      else eval_sse<ROLL, 1, 0>();
+    } else {
+      if (ev) eval_sse<ROLL, 0, 1>();
+      else eval_sse<ROLL, 0, 0>();
+    }
+  }
+}
 
 void PairGranularPaper::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
-  double **x = atom->x;
-  double **f = atom->f;
-  double **torque = atom->torque;
-  double *radius = atom->radius;
-  int *type = atom->type;
-  tagint *tag = atom->tag;
-  const int nlocal = atom->nlocal;
+  // per-neighbor history matching the current list (rebuilt only after reneighboring)
+  fix_history->prepare_neighbor_storage(list);
   const int upd = update->setupflag ? 0 : 1;
 
-  if (nlocal > nmax_scratch) {
-    nmax_scratch = atom->nmax;
-    memory->destroy(new_np);
-    memory->destroy(new_partner);
-    memory->destroy(new_values);
-    memory->create(new_np, nmax_scratch, "granular/paper:new_np");
-    memory->create(new_partner, (bigint) nmax_scratch * MAXP, "granular/paper:new_partner");
-    memory->create(new_values, (bigint) nmax_scratch * MAXP * NV, "granular/paper:new_values");
+  switch (roll_uniform) {
+    case ROLL_NONE: dispatch<ROLL_NONE>(upd, evflag); break;
+    case ROLL_CDT: dispatch<ROLL_CDT>(upd, evflag); break;
+    case ROLL_EPSD: dispatch<ROLL_EPSD>(upd, evflag); break;
+    case ROLL_EPSD2: dispatch<ROLL_EPSD2>(upd, evflag); break;
+    default: dispatch<-1>(upd, evflag); break;
   }
-  for (int i = 0; i < nlocal; i++) new_np[i] = 0;
-
-  int *npartner = fix_history->npartner;
-  tagint **partner = fix_history->partner;
-  double **values = fix_history->values;
-
-  const int inum = list->inum;
-  int *ilist = list->ilist;
-  int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-
-  double dx[3], h[NV];
-  Result res;
-
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const int itype = type[i];
-    int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const int jtype = type[j];
-      sub3(x[i], x[j], dx);
-      const double rsq = dot3(dx, dx);
-      const double radsum = radius[i] + radius[j];
-      if (rsq >= radsum * radsum) continue;
-
-      // fetch history (i's perspective)
-      const tagint tj = tag[j];
-      int k;
-      for (k = 0; k < npartner[i]; k++)
-        if (partner[i][k] == tj) break;
-      if (k < npartner[i]) {
-        for (int m = 0; m < NV; m++) h[m] = values[i][k * NV + m];
-      } else {
-        for (int m = 0; m < NV; m++) h[m] = 0.0;
-      }
-
-      contact(i, j, itype, jtype, dx, rsq, h, upd, res);
-
-      // store new history: i keeps h, j (if owned) keeps -h
-      if (new_np[i] >= MAXP) error->one(FLERR, "granular/paper: too many contacts for one atom");
-      int n = new_np[i]++;
-      new_partner[(bigint) i * MAXP + n] = tj;
-      for (int m = 0; m < NV; m++) new_values[((bigint) i * MAXP + n) * NV + m] = h[m];
-      if (j < nlocal) {
-        if (new_np[j] >= MAXP) error->one(FLERR, "granular/paper: too many contacts for one atom");
-        n = new_np[j]++;
-        new_partner[(bigint) j * MAXP + n] = tag[i];
-        for (int m = 0; m < NV; m++) new_values[((bigint) j * MAXP + n) * NV + m] = -h[m];
-      }
-
-      f[i][0] += res.fx[0];
-      f[i][1] += res.fx[1];
-      f[i][2] += res.fx[2];
-      add3(torque[i], res.ti, torque[i]);
-      if (j < nlocal) {
-        f[j][0] -= res.fx[0];
-        f[j][1] -= res.fx[1];
-        f[j][2] -= res.fx[2];
-        add3(torque[j], res.tj, torque[j]);
-      }
-      if (evflag)
-        ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, res.fx[0], res.fx[1], res.fx[2], dx[0], dx[1], dx[2]);
-    }
-  }
-
-  // commit: contacts not seen this step are dropped (history freed)
-  for (int i = 0; i < nlocal; i++) {
-    const int n = new_np[i];
-    npartner[i] = n;
-    if (n) {
-      memcpy(partner[i], &new_partner[(bigint) i * MAXP], n * sizeof(tagint));
-      memcpy(values[i], &new_values[(bigint) i * MAXP * NV], (size_t) n * NV * sizeof(double));
-    }
-  }
+  fix_history->mark_modified();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -529,6 +613,7 @@ double PairGranularPaper::single(int i, int j, int itype, int jtype, double rsq,
   if (rsq >= radsum * radsum) return 0.0;
   double h[NV] = {0, 0, 0, 0, 0, 0};
   if (fix_history && i < atom->nlocal) {
+    fix_history->sync_to_atoms();
     tagint tj = atom->tag[j];
     for (int k = 0; k < fix_history->npartner[i]; k++)
       if (fix_history->partner[i][k] == tj) {
@@ -536,11 +621,17 @@ double PairGranularPaper::single(int i, int j, int itype, int jtype, double rsq,
         break;
       }
   }
-  double dx[3];
-  sub3(atom->x[i], atom->x[j], dx);
-  Result res;
-  contact(i, j, itype, jtype, dx, rsq, h, 0, res);
-  fforce = res.fn / sqrt(rsq);
+  double **x = atom->x;
+  const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+  KOut o;
+  kernel<-1, 0>(coef[itype * (atom->ntypes + 1) + jtype], tdamp_flag, (fncrit_mode == FNCRIT_ABS) ? -1.0 : 0.0,
+               update->dt, dx, dy, dz, rsq, radius[i], radius[j], atom->rmass[i], atom->rmass[j],
+               atom->v[i], atom->v[j], atom->omega[i], atom->omega[j], h, o);
+  svector[0] = o.fn;
+  svector[1] = sqrt(o.fs2);
+  svector[2] = sqrt(o.M2);
+  svector[3] = o.delta;
+  fforce = o.fn / sqrt(rsq);
   return 0.0;
 }
 
@@ -606,5 +697,5 @@ void PairGranularPaper::read_restart_settings(FILE *fp)
 
 double PairGranularPaper::memory_usage()
 {
-  return (double) nmax_scratch * (sizeof(int) + MAXP * sizeof(tagint) + MAXP * NV * sizeof(double));
+  return 0.0;    // the contact history is accounted for by the history fix
 }

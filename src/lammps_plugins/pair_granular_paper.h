@@ -41,22 +41,37 @@ class PairGranularPaper : public Pair {
   int tdamp_flag;     // 1: tangential damping while sticking (default), 0: none
   int fncrit_mode;    // FNCRIT_CLIP (default) or FNCRIT_ABS
   double *maxrad;     // per type max radius (for cutoffs)
-  int nmax_scratch;
-  int *new_np;
-  tagint *new_partner;
-  double *new_values;
+
+ public:
+  // per type-pair constants for the kernel, filled in init_one / derive
+  struct Coef {
+    double kn43;     // 4/3 E*                      (F_n,el = kn43 a delta)
+    double kt8;      // 8 G*                        (k_t = kt8 a)
+    double dampn;    // dampc sqrt(kn43)            (gamma_n = dampn sqrt(m* a))
+    double dampt;    // dampc/sqrt(3/2) sqrt(kt8)   (gamma_t = dampt sqrt(m* a))
+    double mu;       // sliding friction
+    double mur;      // rolling friction
+    double krc;      // EPSD: k_r = krc a r*^2, krc = 2.25 kn43 mu_r^2;  EPSD2: kt8
+    double etar2;    // 2 eta_r
+    int roll;        // rolling model
+    int pad;
+  };
+  Coef *coef;         // [(ntypes+1)*(ntypes+1)]
+  int roll_uniform;   // rolling model shared by all type pairs, -1 if mixed
+  int use_avx;        // run the AVX build of the kernel (runtime CPU check)
+
+ protected:
 
   FixPaperHistory *fix_history;
   char *fix_id;
 
   void allocate();
   void derive(int, int);
-  struct Result {
-    double fn, fs[3], fx[3], ti[3], tj[3];
-  };
-  // core contact kernel; h is the 6-value history from i's perspective (updated in place)
-  void contact(int i, int j, int itype, int jtype, const double *dx, double rsq, double *h,
-               int update_history, Result &res);
+  // ROLL: rolling model of every type pair (ROLL_*), or -1 = per type pair
+  template <int ROLL, int UPD, int EVFLAG> inline __attribute__((always_inline)) void eval();
+  template <int ROLL, int UPD, int EVFLAG> void eval_sse();
+  template <int ROLL, int UPD, int EVFLAG> void eval_avx();
+  template <int ROLL> void dispatch(int upd, int ev);
 };
 
 }    // namespace LAMMPS_NS

@@ -17,6 +17,7 @@ rule benchmark_engines:
         config_file=RESOLVED_CONFIG,
         strain=CFG["benchmark"]["strain"],
     threads: 256  # capped by Snakemake at --cores: the benchmark runs alone
+    priority: 10
     resources:
         mem_mb=2000,
         runtime=60,
