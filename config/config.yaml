@@ -34,6 +34,49 @@ hss:
     # the same two points with LAMMPS's own pair_style granular (EPSD frozen into rolling sds)
     - {engine: native, rolling_model: none, sliding_friction: 0.25, rolling_friction: 0.0}
     - {engine: native, rolling_model: sds, sliding_friction: 0.25, rolling_friction: 0.2}
+# Studies run on a cheaper base (N = 1000, I = 3e-3, 5 strain) whose error against the
+# N = 4000, I = 1e-3 runs above is itself measured (issue: convergence, speed/accuracy trade).
+studies:
+  table3_shear_rate:            # find where the quasi-static regime ends
+    compare_with: table3_shear_rate
+    base: {particles: 1000, strain: 5.0}
+    vary:
+      - [{inertial_number: 1.0e-3}, {inertial_number: 3.0e-3}, {inertial_number: 1.0e-2},
+         {inertial_number: 3.0e-2}, {inertial_number: 1.0e-1}]
+  table4_particle_number:       # where periodic boxes start to bias mu*
+    compare_with: table4_particle_number
+    base: {inertial_number: 3.0e-3, strain: 5.0}
+    vary:
+      - [{particles: 250}, {particles: 500}, {particles: 1000}, {particles: 2000}, {particles: 4000}]
+  table5_youngs_modulus:
+    compare_with: table5_youngs_modulus
+    base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0}
+    vary:
+      - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
+  timestep:
+    base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0}
+    vary:
+      - [{timestep_fraction: 0.1}, {timestep_fraction: 0.25}, {timestep_fraction: 0.5}]
+  table7_rolling_models:
+    compare_with: table7_rolling_models
+    base: {particles: 1000, inertial_number: 3.0e-3, strain: 4.0}
+    vary:
+      - [{sliding_friction: 0.15}, {sliding_friction: 0.25}, {sliding_friction: 0.35}, {sliding_friction: 0.45}]
+      - [{rolling_friction: 0.0}, {rolling_friction: 0.05}, {rolling_friction: 0.10}, {rolling_friction: 0.15}]
+      - [{rolling_model: cdt}, {rolling_model: epsd, rolling_damping_eta_r: 0.0},
+         {rolling_model: epsd, rolling_damping_eta_r: 0.3}, {rolling_model: epsd2}]
+  stability:
+    kind: stability
+    base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3}
+    vary:
+      - [{timestep_rule: t_bc, timestep_fraction: 0.01}, {timestep_rule: t_bc, timestep_fraction: 0.02},
+         {timestep_rule: t_bc, timestep_fraction: 0.05}, {timestep_rule: t_bc, timestep_fraction: 0.1},
+         {timestep_rule: t_bc, timestep_fraction: 0.2}, {timestep_rule: t_bc, timestep_fraction: 0.5},
+         {timestep_fraction: 0.05}, {timestep_fraction: 0.1}, {timestep_fraction: 0.2},
+         {timestep_fraction: 0.5}, {timestep_fraction: 1.0},
+         {youngs_modulus_Pa: 2.5e10}, {sliding_friction: 0.0}, {sliding_friction: 1.0},
+         {rolling_friction: 0.5}, {inertial_number: 0.1},
+         {engine: native, rolling_model: sds, rolling_friction: 0.2}]
 runner:
   mpi_ranks: 2
   progress_every_s: 60
