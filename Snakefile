@@ -32,6 +32,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/hss.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/studies.smk"
+include: "workflow/rules/convergence.smk"
 
 
 rule all:
@@ -41,3 +42,4 @@ rule all:
         expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=sorted(HSS_RUNS)),
         f"{RESULTS}/benchmark/engines.csv",
         expand(f"{RESULTS}/studies/{{study}}/{{file}}", study=sorted(CFG["studies"]), file=["table.md", "figure.png"]),
+        [f"{RESULTS}/convergence/recommended.yaml"] if CFG["convergence"]["knobs"] else [],

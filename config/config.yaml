@@ -77,6 +77,13 @@ studies:
          {youngs_modulus_Pa: 2.5e10}, {sliding_friction: 0.0}, {sliding_friction: 1.0},
          {rolling_friction: 0.5}, {inertial_number: 0.1},
          {engine: native, rolling_model: sds, rolling_friction: 0.2}]
+convergence:
+  tolerance_mu_star: 0.01
+  knobs:
+    inertial_number: {study: table3_shear_rate, reference: min}
+    particles: {study: table4_particle_number, reference: max}
+    youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
+    timestep_fraction: {study: timestep, reference: min}
 runner:
   mpi_ranks: 2
   progress_every_s: 60

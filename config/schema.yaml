@@ -89,6 +89,28 @@ properties:
             minItems: 1
             items: {$ref: "#/$defs/hss_run_override"}
 
+  convergence:
+    type: object
+    additionalProperties: false
+    description: Speed/accuracy trade (rule convergence), from the studies named per knob.
+    default: {}
+    properties:
+      tolerance_mu_star:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+        description: "largest acceptable predicted error of mu* [1] for recommended.yaml"
+      knobs:
+        type: object
+        default: {}
+        description: "knob -> {study, reference}: the study varying it and its most accurate setting"
+        additionalProperties: false
+        properties:
+          inertial_number: {$ref: "#/$defs/knob"}
+          particles: {$ref: "#/$defs/knob"}
+          youngs_modulus_Pa: {$ref: "#/$defs/knob"}
+          timestep_fraction: {$ref: "#/$defs/knob"}
+
   benchmark:
     type: object
     additionalProperties: false
@@ -136,6 +158,15 @@ properties:
         description: "compression must bring |P/P_objective - 1| below this before shear starts [1]"
 
 $defs:
+  knob:
+    type: object
+    additionalProperties: false
+    required: [study, reference]
+    properties:
+      study: {type: string, description: name of the study (under studies) that varies this knob}
+      reference:
+        description: "most accurate setting: min, max or a value"
+        oneOf: [{type: string, enum: [min, max]}, {type: number}]
   hss_run_props: &hss_run_props
     engine:
       type: string

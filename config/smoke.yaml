@@ -59,6 +59,12 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
          {sliding_friction: 1.0}, {rolling_friction: 0.5}, {inertial_number: 0.1}]
 benchmark:
   strain: 0.2
+convergence:
+  tolerance_mu_star: 0.01
+  knobs:
+    inertial_number: {study: table3_shear_rate, reference: min}
+    particles: {study: table4_particle_number, reference: max}
+    youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
 runner:
   mpi_ranks: 1
   progress_every_s: 10

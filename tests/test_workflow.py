@@ -124,3 +124,12 @@ def test_study_tables_set_ours_beside_the_paper(smoke_tree):
         assert z == pytest.approx(expected)
     t7 = list(csv.DictReader(open(smoke_tree / "results/smoke/studies/table7_rolling_models/table.csv")))
     assert {r["paper_column"] for r in t7} == {"CDT", "EPSD_eta0", "EPSD_eta0.3", "EPSD2"}
+
+
+def test_recommended_settings_exist_and_are_cheaper_than_the_paper(smoke_tree):
+    import yaml
+
+    rec = yaml.safe_load((smoke_tree / "results/smoke/convergence/recommended.yaml").read_text())
+    assert set(rec["settings"]) == {"inertial_number", "particles", "youngs_modulus_Pa"}
+    assert rec["cheaper_than_paper_factor"] > 10
+    assert (smoke_tree / "results/smoke/convergence/trade.png").stat().st_size > 10_000

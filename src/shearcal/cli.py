@@ -35,6 +35,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out-md", required=True)
     p.add_argument("--out-png", required=True)
     p.add_argument("runs", nargs="+")
+    p = sub.add_parser("convergence", help="speed/accuracy trade per knob and recommended.yaml")
+    p.add_argument("--config", required=True)
+    p.add_argument("--out-yaml", required=True)
+    p.add_argument("--out-csv", required=True)
+    p.add_argument("--out-png", required=True)
+    p.add_argument("summaries", nargs="+", help="study=path/to/summary.nc")
     p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
     p.add_argument("--config", required=True)
     p.add_argument("--out", required=True, help="CSV to write")
@@ -87,6 +93,12 @@ def main(argv: list[str] | None = None) -> int:
                 write_table(rows, Path(args.out_csv), Path(args.out_md), title)
                 plot_study(rows, Path(args.out_png), title)
             print(Path(args.out_md).read_text())
+        elif args.command == "convergence":
+            from .convergence import run_convergence
+
+            summaries = dict(item.split("=", 1) for item in args.summaries)
+            best = run_convergence(load_config(args.config), summaries, args.out_yaml, args.out_csv, args.out_png)
+            print(best)
         elif args.command == "benchmark":
             from .benchmark import run_benchmarks
 

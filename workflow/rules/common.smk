@@ -4,3 +4,9 @@
 def study_inputs(wildcards):
     """run.nc of every HSS run of study {study}."""
     return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=study_run_names(CFG, wildcards.study))
+
+
+def convergence_inputs(wildcards):
+    """summary.nc of each study named by a convergence knob, keyed by study."""
+    studies = {k["study"] for k in CFG["convergence"]["knobs"].values()}
+    return {s: f"{RESULTS}/studies/{s}/summary.nc" for s in sorted(studies)}

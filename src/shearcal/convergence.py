@@ -1,0 +1,172 @@
+"""The speed/accuracy trade: error of mu* per knob against cost, and the cheapest safe settings.
+
+For each knob (a study that varies one setting), the error of a setting is its steady mu* minus
+the mu* of the study's most accurate setting (its reference), with the combined standard error.
+A combination of settings is predicted to be off by the sum over knobs of (|error| + SE) -
+conservative: errors are assumed to add, never to cancel. Its cost is computed, not guessed:
+atom-steps of the shear stage from :func:`shearcal.hss_setup.hss_setup` (N x strain / (gamma_dot dt)).
+``recommend`` returns the cheapest combination whose predicted error is below the tolerance.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import xarray as xr
+
+from .config import merge_run
+from .hss_setup import hss_setup
+
+# study summary variable holding each knob's setting
+KNOB_COLUMNS = {
+    "inertial_number": "inertial_number",
+    "particles": "particles",
+    "youngs_modulus_Pa": "youngs_modulus_Pa",
+    "timestep_fraction": "timestep_fraction",
+}
+
+
+@dataclass(frozen=True)
+class KnobPoint:
+    knob: str
+    setting: float
+    error: float  # mu* - mu*_reference
+    error_se: float  # combined standard error
+    atom_steps: float  # measured cost of this study run
+    is_reference: bool
+
+    @property
+    def bound(self) -> float:
+        """Conservative size of the error: |error| + its standard error."""
+        return abs(self.error) + self.error_se
+
+
+def knob_points(summary: xr.Dataset, knob: str, reference: str | float) -> list[KnobPoint]:
+    """Error of mu* at each setting of ``knob`` against the reference setting (min, max or a value)."""
+    ok = summary.where(summary["status"] == "ok", drop=True)
+    settings = [float(v) for v in ok[KNOB_COLUMNS[knob]].values]
+    if not settings:
+        return []
+    if reference == "min":
+        ref = min(settings)
+    elif reference == "max":
+        ref = max(settings)
+    else:
+        ref = min(settings, key=lambda s: abs(s - float(reference)))
+    i_ref = settings.index(ref)
+    mu, se = ok["mu_star_mean"].values, ok["mu_star_sem"].values
+    cost = ok["atom_steps"].values
+    points = []
+    for i, s in enumerate(settings):
+        err_se = 0.0 if i == i_ref else math.hypot(se[i], se[i_ref])
+        points.append(KnobPoint(knob, s, float(mu[i] - mu[i_ref]), float(err_se), float(cost[i]), i == i_ref))
+    return sorted(points, key=lambda p: p.setting)
+
+
+def shear_cost(config: dict, settings: dict) -> float:
+    """Atom-steps of the shear stage of a run with these settings (on hss.defaults)."""
+    run = merge_run(config, settings)
+    s = hss_setup(config, run)
+    return float(s.shear_steps * run["particles"])
+
+
+def recommend(config: dict, knobs: dict[str, list[KnobPoint]], tolerance: float) -> dict:
+    """Cheapest combination of knob settings with predicted |mu* error| <= tolerance."""
+    names = sorted(knobs)
+    best = None
+    for combo in itertools.product(*(knobs[n] for n in names)):
+        predicted = sum(p.bound for p in combo)
+        if predicted > tolerance:
+            continue
+        settings = {p.knob: (int(p.setting) if p.knob == "particles" else p.setting) for p in combo}
+        cost = shear_cost(config, settings)
+        if best is None or cost < best["atom_steps"]:
+            best = {"settings": settings, "predicted_mu_star_error": predicted, "atom_steps": cost}
+    if best is None:
+        # Nothing meets the tolerance: fall back to the references and say so.
+        settings = {n: next(p.setting for p in knobs[n] if p.is_reference) for n in names}
+        best = {"settings": settings, "predicted_mu_star_error": float("nan"),
+                "atom_steps": shear_cost(config, settings), "note": "no combination met the tolerance"}
+    return best
+
+
+def paper_cost(config: dict) -> float:
+    """Atom-steps of one HSS run at the paper's settings (gamma_dot 0.0252 1/s, N 4000, E 0.25 GPa,
+    dt = 2% t_bc, 11 strain), evaluated with this config's material."""
+    from .material import inertial_number
+
+    run = merge_run(config, {"particles": 4000, "youngs_modulus_Pa": 2.5e8, "strain": 11.0,
+                             "timestep_rule": "t_bc", "timestep_fraction": 0.02})
+    from .hss_setup import material_of
+
+    m = material_of(config, run)
+    run["inertial_number"] = inertial_number(0.0252, m.mass, m.diameter, run["pressure_Pa"])
+    s = hss_setup(config, run)
+    return float(s.shear_steps * run["particles"])
+
+
+def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png) -> None:
+    import os
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = sorted(knobs)
+    fig, axes = plt.subplots(1, max(1, len(names)), figsize=(3.2 * max(1, len(names)), 3.2),
+                             constrained_layout=True, sharey=True, squeeze=False)
+    for ax, name in zip(axes[0], names):
+        pts = knobs[name]
+        ax.axhspan(-tolerance, tolerance, color="tab:green", alpha=0.15, lw=0)
+        ax.errorbar([p.atom_steps for p in pts], [p.error for p in pts], yerr=[p.error_se for p in pts],
+                    marker="o", capsize=3, lw=1)
+        for p in pts:
+            ax.annotate(f"{p.setting:.3g}", (p.atom_steps, p.error), fontsize=7, xytext=(3, 3),
+                        textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_xlabel("cost [atom-steps of shear]")
+        ax.set_title(name, fontsize=9)
+    axes[0][0].set_ylabel(r"$\mu^* - \mu^*_{reference}$ [1]")
+    out_png = Path(out_png)
+    tmp = out_png.with_name(f".{out_png.stem}.tmp.png")
+    fig.savefig(tmp, dpi=150)
+    plt.close(fig)
+    os.replace(tmp, out_png)
+
+
+def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, out_png) -> dict:
+    """Knob tables from study summaries, the trade figure and recommended.yaml."""
+    import csv
+    import os
+    from pathlib import Path
+
+    import yaml
+
+    spec = config["convergence"]
+    knobs = {}
+    for knob, k in spec["knobs"].items():
+        with xr.open_dataset(summaries[k["study"]]) as ds:
+            knobs[knob] = knob_points(ds.load(), knob, k["reference"])
+    best = recommend(config, knobs, spec["tolerance_mu_star"])
+    best["tolerance_mu_star"] = spec["tolerance_mu_star"]
+    best["paper_atom_steps"] = paper_cost(config)
+    best["cheaper_than_paper_factor"] = best["paper_atom_steps"] / best["atom_steps"]
+    best["method"] = __doc__.strip().splitlines()[0]
+    out_csv = Path(out_csv)
+    out_csv.parent.mkdir(parents=True, exist_ok=True)
+    with open(str(out_csv) + ".tmp", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["knob", "setting", "mu_star_error", "error_se", "atom_steps", "is_reference"])
+        for pts in knobs.values():
+            for p in pts:
+                w.writerow([p.knob, p.setting, p.error, p.error_se, p.atom_steps, p.is_reference])
+    os.replace(str(out_csv) + ".tmp", out_csv)
+    plot_trade(knobs, spec["tolerance_mu_star"], out_png)
+    text = yaml.safe_dump(best, sort_keys=False)
+    Path(str(out_yaml) + ".tmp").write_text(text)
+    os.replace(str(out_yaml) + ".tmp", out_yaml)
+    return best

@@ -1,0 +1,72 @@
+"""The recommend step on synthetic study results with a known answer."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shearcal.config import read_yaml, validate_config
+from shearcal.convergence import knob_points, recommend, shear_cost
+from conftest import REPO
+
+
+def synthetic_summary(column, settings, mu, se=0.001, status=None):
+    n = len(settings)
+    return xr.Dataset(
+        {
+            column: ("run", np.array(settings, dtype=float)),
+            "mu_star_mean": ("run", np.array(mu, dtype=float)),
+            "mu_star_sem": ("run", np.full(n, se)),
+            "atom_steps": ("run", np.ones(n)),
+            "status": ("run", np.array(status or ["ok"] * n, dtype=object)),
+        },
+        coords={"run": [f"r{i}" for i in range(n)]},
+    )
+
+
+@pytest.fixture
+def cfg():
+    c = read_yaml(REPO / "config" / "smoke.yaml")
+    c["studies"] = {}
+    return validate_config(c)
+
+
+def test_knob_errors_are_relative_to_the_reference():
+    s = synthetic_summary("inertial_number", [1e-3, 1e-2, 1e-1], [0.34, 0.35, 0.45])
+    pts = knob_points(s, "inertial_number", "min")
+    assert [p.is_reference for p in pts] == [True, False, False]
+    assert pts[1].error == pytest.approx(0.01)
+    assert pts[2].error_se == pytest.approx(np.hypot(0.001, 0.001))
+
+
+def test_failed_runs_are_not_points():
+    s = synthetic_summary("particles", [250, 1000, 4000], [0.30, 0.34, 0.34], status=["unstable", "ok", "ok"])
+    assert [p.setting for p in knob_points(s, "particles", "max")] == [1000, 4000]
+
+
+def test_recommend_picks_the_known_cheapest_safe_combination(cfg):
+    # I: 1e-2 costs 1/10 of 1e-3 and is 0.003 off; 1e-1 is 0.1 off (too much).
+    # N: 500 is 0.004 off and cheaper than 2000; 250 is 0.02 off (too much).
+    knobs = {
+        "inertial_number": knob_points(
+            synthetic_summary("inertial_number", [1e-3, 1e-2, 1e-1], [0.340, 0.343, 0.44], se=0.0005),
+            "inertial_number", "min"),
+        "particles": knob_points(
+            synthetic_summary("particles", [250, 500, 2000], [0.36, 0.344, 0.340], se=0.0005), "particles", "max"),
+    }
+    best = recommend(cfg, knobs, tolerance=0.01)
+    assert best["settings"] == {"inertial_number": 1e-2, "particles": 500}
+    assert best["predicted_mu_star_error"] <= 0.01
+    # and it is indeed the cheapest of the combinations that meet the tolerance
+    assert best["atom_steps"] < shear_cost(cfg, {"inertial_number": 1e-3, "particles": 500})
+    assert best["atom_steps"] < shear_cost(cfg, {"inertial_number": 1e-2, "particles": 2000})
+
+
+def test_tighter_tolerance_costs_more(cfg):
+    knobs = {"inertial_number": knob_points(
+        synthetic_summary("inertial_number", [1e-3, 1e-2, 3e-2], [0.340, 0.343, 0.35], se=0.0005),
+        "inertial_number", "min")}
+    loose = recommend(cfg, knobs, 0.02)
+    tight = recommend(cfg, knobs, 0.002)
+    assert loose["settings"]["inertial_number"] == 3e-2
+    assert tight["settings"]["inertial_number"] == 1e-3
+    assert tight["atom_steps"] > loose["atom_steps"]
