@@ -6,6 +6,8 @@ import subprocess
 import sys
 import time
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -17,11 +19,13 @@ from conftest import REPO
 pytestmark = pytest.mark.lammps
 
 
-def test_killed_run_resumes_from_restart(tmp_path):
+def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
+    # Relative output paths, as Snakemake passes them (a resume once failed only with those).
+    monkeypatch.chdir(tmp_path)
     cfg_path = REPO / "config" / "smoke.yaml"
     cfg = load_config(cfg_path)
     name = hss_run_name(resolve_hss_run(cfg, 0))  # hss.runs[0]: mu_r = 0, strain 1.5
-    out = tmp_path / name / "run.nc"
+    out = Path(name) / "run.nc"
     cmd = [sys.executable, "-m", "shearcal", "hss", "--config", str(cfg_path), "--run", name,
            "--out", str(out), "--log", str(tmp_path / "log.lammps")]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -34,7 +38,7 @@ def test_killed_run_resumes_from_restart(tmp_path):
     proc.wait()
     assert not out.exists()  # killed before the end: no run.nc, no half-written file
 
-    ds = run_hss(cfg, name, out, tmp_path / "log2.lammps", ranks=1)
+    ds = run_hss(cfg, name, out, Path("log2.lammps"), ranks=1)
     assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
     assert "read_restart" in ds.attrs["lammps_input"]
     t = ds["time"].values

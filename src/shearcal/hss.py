@@ -41,7 +41,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -
     """Simulate HSS run ``name`` of ``config`` and write ``out_nc`` (whatever the outcome)."""
     name, run = find_hss_run(config, name)
     out_nc = Path(out_nc)
-    workdir = out_nc.parent / "work"
+    workdir = (out_nc.parent / "work").resolve()
     workdir.mkdir(parents=True, exist_ok=True)
     resume = _latest_restart(workdir) if (workdir / "series.txt").exists() else None
     text, setup = render_hss_input(config, run, workdir.resolve(), resume_from=resume)
