@@ -293,12 +293,20 @@ def test_cdt_torque_constant(tmp_path, plugin_so, w):
 # (4) loaded rolling spring crossing a periodic boundary (pair order swap)
 
 
-def _crossing_run(tmp_path, plugin_so, vx, nprocs=1, tag="a"):
+def _crossing_run(tmp_path, plugin_so, vx, nprocs=1, tag="a", pair_lines=None):
+    """Two touching spheres with a loaded rolling spring, translated across the periodic box.
+
+    ``pair_lines`` replaces the plugin's pair style (tests/test_native_rolling_swap.py runs the
+    same experiment through native pair granular).
+    """
     w0, delta = 10.0, 2e-6
     x = (DIAM - delta) / 2.0
+    if pair_lines is None:
+        pair_lines = f"""plugin load {plugin_so}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} 0.9 0.0 1.0 0.0 epsd"""
     script = HEADER + f"""
 boundary p p p
-plugin load {plugin_so}
 region box block -0.001 0.001 -0.001 0.001 -0.001 0.001
 create_box 1 box
 create_atoms 1 single {-x} 0 0
@@ -306,8 +314,7 @@ create_atoms 1 single {x} 0 0
 set type 1 diameter {DIAM} density {RHO}
 velocity all set {vx} 0 0
 set atom 1 omega 0 0 {w0}
-pair_style granular/paper
-pair_coeff * * {E_MOD} {NU} 0.9 0.0 1.0 0.0 epsd
+{pair_lines}
 neighbor 0.0001 bin
 neigh_modify delay 0 every 1 check yes
 atom_modify sort 10 0.0005
