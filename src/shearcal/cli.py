@@ -21,8 +21,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="run.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
-    p = sub.add_parser("summary", help="gather run.nc files into summary.nc")
+    p = sub.add_parser("summary", help="gather run.nc files into summary.nc (and a Markdown table)")
     p.add_argument("--out", required=True)
+    p.add_argument("--out-md", help="Markdown table of the runs")
     p.add_argument("runs", nargs="+")
     p = sub.add_parser("plot-hss", help="time-series figure of one HSS run")
     p.add_argument("run_nc")
@@ -63,6 +64,19 @@ def main(argv: list[str] | None = None) -> int:
 
             ds = write_summary([Path(r) for r in args.runs], Path(args.out))
             print(ds[["status", "mu_star_mean", "mu_star_sem"]].to_dataframe().to_string())
+            if args.out_md:
+                from .studies import write_rows
+
+                rows = ds.to_dataframe().reset_index().to_dict("records")
+                cols = [("run", "run"), ("status", "status"), ("mu_star_mean", "mu* = tau/P"), ("mu_star_sem", "SE"),
+                        ("mu_star_std", "+- (std)"), ("mu_star_zz_mean", "tau/sigma_zz"), ("mu_star_zz_sem", "SE"),
+                        ("solid_fraction_mean", "phi"), ("coordination_mean", "C"),
+                        ("pressure_ratio_mean", "<P>/P_obj"), ("pressure_ratio_std", "P/P_obj rms"),
+                        ("normal_stress_ratio_zz_mean", "sigma_zz/P"), ("steady_start_strain", "steady from"),
+                        ("wall_time_s", "wall [s]"), ("atom_steps_per_second", "atom-steps/s")]
+                write_rows(rows, Path(args.out_md).with_suffix(".csv"), Path(args.out_md),
+                           "HSS runs: steady-state statistics", cols,
+                           footer="SE: blocked standard error; +-: the paper's convention (std over the window).")
         elif args.command == "plot-hss":
             from .plots import plot_hss_run
 

@@ -55,6 +55,7 @@ rule hss_summary:
         runs=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(HSS_RUN_LIST)),
     output:
         nc=f"{RESULTS}/hss/summary.nc",
+        md=f"{RESULTS}/hss/summary.md",
     log:
         f"{LOGS}/hss/summary.log",
     params:
@@ -62,4 +63,4 @@ rule hss_summary:
     conda:
         "../envs/shearcal.yaml"
     shell:
-        "{params.python} -m shearcal summary --out {output.nc} {input.runs} > {log} 2>&1"
+        "{params.python} -m shearcal summary --out {output.nc} --out-md {output.md} {input.runs} > {log} 2>&1"
