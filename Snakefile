@@ -21,7 +21,8 @@ LOGS = f"logs/{PROFILE}"
 BENCH = f"benchmarks/{PROFILE}"
 RESOLVED_CONFIG = write_resolved_config(CFG, f"{RESULTS}/config.resolved.yaml")
 # The runs listed under hss.runs (studies add theirs through their own tables).
-HSS_RUN_LIST = sorted({hss_run_name(resolve_hss_run(CFG, i)) for i in range(len(CFG["hss"]["runs"]))})
+HSS_RUN_LIST_ORDERED = [hss_run_name(resolve_hss_run(CFG, i)) for i in range(len(CFG["hss"]["runs"]))]
+HSS_RUN_LIST = sorted(set(HSS_RUN_LIST_ORDERED))
 
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,

@@ -70,3 +70,22 @@ def test_tighter_tolerance_costs_more(cfg):
     assert loose["settings"]["inertial_number"] == 3e-2
     assert tight["settings"]["inertial_number"] == 1e-3
     assert tight["atom_steps"] > loose["atom_steps"]
+
+
+def test_window_knob_from_a_synthetic_run(tmp_path):
+    """A stationary series: shorter windows are unbiased, their error bars shrink with length."""
+    from shearcal.convergence import window_points
+
+    rng = np.random.default_rng(5)
+    strain = np.linspace(0, 6, 1201)
+    mu = 0.34 + rng.normal(0, 0.01, strain.size)
+    ds = xr.Dataset({"mu_star": ("time", mu)}, coords={"strain": ("time", strain)},
+                    attrs={"status": "ok", "steady_start_strain": 1.0, "atom_steps": 6e9})
+    ds.to_netcdf(tmp_path / "run.nc")
+    pts = window_points(tmp_path / "run.nc")
+    assert pts[-1].is_reference and pts[-1].setting == 6.0
+    assert [p.setting for p in pts[:-1]] == [1.5, 2.0, 3.0, 4.0]
+    for p in pts[:-1]:
+        assert abs(p.error) < 4 * p.error_se
+    assert pts[0].error_se > pts[3].error_se
+    assert pts[0].atom_steps == pytest.approx(6e9 * 1.5 / 6.0)

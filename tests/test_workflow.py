@@ -130,6 +130,6 @@ def test_recommended_settings_exist_and_are_cheaper_than_the_paper(smoke_tree):
     import yaml
 
     rec = yaml.safe_load((smoke_tree / "results/smoke/convergence/recommended.yaml").read_text())
-    assert set(rec["settings"]) == {"inertial_number", "particles", "youngs_modulus_Pa"}
+    assert set(rec["settings"]) == {"inertial_number", "particles", "youngs_modulus_Pa", "strain"}
     assert rec["cheaper_than_paper_factor"] > 10
     assert (smoke_tree / "results/smoke/convergence/trade.png").stat().st_size > 10_000

@@ -10,8 +10,11 @@ CXX       ?= g++
 # The pair kernel has a second, AVX build selected at run time (see pair_granular_paper.cpp).
 # SLP vectorization is off: on the 3-component kernel it only adds shuffles and spills
 # (+13-15 % instructions, measured with callgrind).
+# -fno-trapping-math: lets the compiler if-convert the contact kernel (compute both sides of
+# a branch, then select), so that its loop over a block of contacts is vectorized across
+# contacts.  It does not change any computed value (no reassociation, no contraction).
 ARCHFLAGS ?= -march=x86-64-v2
-CXXFLAGS  ?= -O3 $(ARCHFLAGS) -fno-math-errno -fno-tree-slp-vectorize -std=c++17 -fPIC -Wall -Wextra -Wno-unused-parameter
+CXXFLAGS  ?= -O3 $(ARCHFLAGS) -fno-math-errno -fno-trapping-math -fno-tree-slp-vectorize -std=c++17 -fPIC -Wall -Wextra -Wno-unused-parameter
 DEFS      = -DLAMMPS_SMALLBIG -DLAMMPS_GZIP -DLAMMPS_JPEG
 
 SRC = plugin.cpp pair_granular_paper.cpp fix_paper_history.cpp

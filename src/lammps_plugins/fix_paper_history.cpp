@@ -13,7 +13,8 @@ using namespace FixConst;
 
 FixPaperHistory::FixPaperHistory(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), npartner(nullptr), partner(nullptr), values(nullptr), nmax_alloc(0),
-    nbr_hist(nullptr), nbr_touch(nullptr), nbr_tag(nullptr), nbr_off(nullptr), nbr_max(0), nbr_total(0),
+    nbr_hist(nullptr), nbr_touch(nullptr), nbr_tag(nullptr), nbr_off(nullptr), nbr_i(nullptr),
+    nbr_j(nullptr), nbr_max(0), nbr_total(0),
     nbr_offmax(0), nbr_list(nullptr), nbr_ncalls(-1), nbr_inum(0), nbr_nlocal(0), nbr_valid(0),
     atoms_stale(0), warned(0)
 {
@@ -40,6 +41,8 @@ FixPaperHistory::~FixPaperHistory()
   memory->destroy(nbr_touch);
   memory->destroy(nbr_tag);
   memory->destroy(nbr_off);
+  memory->destroy(nbr_i);
+  memory->destroy(nbr_j);
 }
 
 int FixPaperHistory::setmask()
@@ -137,7 +140,11 @@ void FixPaperHistory::prepare_neighbor_storage(NeighList *list)
     memory->destroy(nbr_hist);
     memory->destroy(nbr_touch);
     memory->destroy(nbr_tag);
-    memory->create(nbr_hist, nbr_max * NVAL, "paper_history:nbr_hist");
+    memory->destroy(nbr_i);
+    memory->destroy(nbr_j);
+      memory->create(nbr_hist, nbr_max * NVAL, "paper_history:nbr_hist");
+    memory->create(nbr_i, nbr_max, "paper_history:nbr_i");
+    memory->create(nbr_j, nbr_max, "paper_history:nbr_j");
     memory->create(nbr_tag, nbr_max, "paper_history:nbr_tag");
     memory->create(nbr_touch, nbr_max, "paper_history:nbr_touch");
   }
@@ -155,8 +162,11 @@ void FixPaperHistory::prepare_neighbor_storage(NeighList *list)
       const bigint k = off + jj;
       double *h = &nbr_hist[k * NVAL];
       int m = -1;
-      const tagint t = tag[jlist[jj] & NEIGHMASK];
+      const int j = jlist[jj] & NEIGHMASK;
+      const tagint t = tag[j];
       nbr_tag[k] = t;
+      nbr_i[k] = i;
+      nbr_j[k] = j;
       if (np) {
         for (int p = 0; p < np; p++)
           if (pt[p] == t) {
@@ -188,7 +198,7 @@ double FixPaperHistory::memory_usage()
 {
   return (double) nmax_alloc *
       (sizeof(int) + MAXPARTNER * sizeof(tagint) + MAXPARTNER * NVAL * sizeof(double)) +
-      (double) nbr_max * (NVAL * sizeof(double) + 1 + sizeof(tagint)) + (double) nbr_offmax * sizeof(bigint);
+      (double) nbr_max * (NVAL * sizeof(double) + 1 + sizeof(tagint) + 2 * sizeof(int)) + (double) nbr_offmax * sizeof(bigint);
 }
 
 void FixPaperHistory::grow_arrays(int nmax)

@@ -69,6 +69,8 @@ class FixPaperHistory : public Fix {
   unsigned char *nbr_touch;    // [nbr_max]
   tagint *nbr_tag;             // [nbr_max] partner tag of the entry (set at rebuild)
   bigint *nbr_off;             // [nbr_offmax] offset of ilist entry ii
+  int *nbr_i;                  // [nbr_max] local index i of the entry (owner atom)
+  int *nbr_j;                  // [nbr_max] local index j of the entry (NEIGHMASK applied)
 
  private:
   bigint nbr_max, nbr_total;

@@ -16,6 +16,7 @@
 #include "utils.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -52,6 +53,7 @@ PairGranularPaper::PairGranularPaper(LAMMPS *lmp) : Pair(lmp)
   fncrit_mode = FNCRIT_CLIP;
   coef = nullptr;
   roll_uniform = ROLL_NONE;
+  coef_uniform = 0;
   // the kernel is also compiled for AVX (3-operand VEX encoding, no FMA, so the
   // results are bitwise those of the SSE build); picked at run time.
   // SHEARCAL_GRANPAPER_NOAVX=1 forces the generic x86-64-v2 build.
@@ -461,18 +463,79 @@ kernel(const PairGranularPaper::Coef &c, const int tdamp, const double fnsign, c
 }
 
 typedef double dbl3[3];
+
+constexpr int KB = 64;    // neighbor entries per block (SoA buffers stay in L1)
+struct SoaBlock {
+  alignas(32) double dx[KB], dy[KB], dz[KB], rsq[KB], ri[KB], rj[KB], mi[KB], mj[KB];
+  alignas(32) double vi[3][KB], vj[3][KB], wi[3][KB], wj[3][KB];
+  alignas(32) double h[NV][KB];    // history in / out
+  alignas(32) double o[9][KB];     // f, torque_i, torque_j
+};
+
+// the contact kernel over the contacts of a block, one coefficient set
+template <int ROLL, int UPD>
+inline __attribute__((always_inline)) void soa_block(const PairGranularPaper::Coef &c,
+                                                     const int tdamp, const double fnsign,
+                                                     const double dt, const int n,
+                                                     SoaBlock &__restrict B)
+{
+#pragma GCC ivdep
+  for (int m = 0; m < n; m++) {
+    const double vi[3] = {B.vi[0][m], B.vi[1][m], B.vi[2][m]};
+    const double vj[3] = {B.vj[0][m], B.vj[1][m], B.vj[2][m]};
+    const double wi[3] = {B.wi[0][m], B.wi[1][m], B.wi[2][m]};
+    const double wj[3] = {B.wj[0][m], B.wj[1][m], B.wj[2][m]};
+    double h[NV];
+    for (int q = 0; q < NV; q++) h[q] = B.h[q][m];
+    KOut o;
+    kernel<ROLL, UPD>(c, tdamp, fnsign, dt, B.dx[m], B.dy[m], B.dz[m], B.rsq[m], B.ri[m],
+                      B.rj[m], B.mi[m], B.mj[m], vi, vj, wi, wj, h, o);
+    for (int q = 0; q < NV; q++) B.h[q][m] = h[q];
+    B.o[0][m] = o.fx;
+    B.o[1][m] = o.fy;
+    B.o[2][m] = o.fz;
+    B.o[3][m] = o.tix;
+    B.o[4][m] = o.tiy;
+    B.o[5][m] = o.tiz;
+    B.o[6][m] = o.tjx;
+    B.o[7][m] = o.tjy;
+    B.o[8][m] = o.tjz;
+  }
+}
+
+// bits of a AND m (m = 0: +0.0, m = ~0: a), without a branch
+inline __attribute__((always_inline)) double andmask(double a, uint64_t m)
+{
+  uint64_t b;
+  memcpy(&b, &a, sizeof b);
+  b &= m;
+  memcpy(&a, &b, sizeof a);
+  return a;
+}
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
 
+/* Two flat passes over the neighbor entries (k = 0 .. total-1, ilist order):
+   1. branch-free contact test for every entry: the touching entries are written to a
+      compact list (the touching test is data-dependent and ~50 % taken in a dense
+      packing, so as a branch it is mispredicted about every second pair);
+   2. the contact kernel for the touching entries only, in the same order, in one loop
+      without a per-atom inner loop (whose data-dependent exit is mispredicted once
+      per atom).
+   The per-atom sums of i's own contacts are kept in registers and added to f[i] /
+   torque[i] when the owner changes, as in a per-atom loop: the additions happen in
+   exactly the same order, so the results are bitwise those of the nested loop.
+   The owner switch and j < nlocal are handled with selects (flush / ghost updates
+   go to a local sink), not branches. */
 template <int ROLL, int UPD, int EVFLAG>
 inline __attribute__((always_inline)) void PairGranularPaper::eval()
 {
   const dbl3 *__restrict x = (const dbl3 *) atom->x[0];
   const dbl3 *__restrict v = (const dbl3 *) atom->v[0];
   const dbl3 *__restrict omega = (const dbl3 *) atom->omega[0];
-  dbl3 *__restrict f = (dbl3 *) atom->f[0];
-  dbl3 *__restrict torque = (dbl3 *) atom->torque[0];
+  double *const f0 = atom->f[0];
+  double *const t0 = atom->torque[0];
   const double *__restrict radius = atom->radius;
   const double *__restrict rmass = atom->rmass;
   const int *__restrict type = atom->type;
@@ -484,71 +547,208 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
 
   double *__restrict hist = fix_history->nbr_hist;
   unsigned char *__restrict touch = fix_history->nbr_touch;
-  const bigint *off = fix_history->nbr_off;
+  const int *__restrict pi = fix_history->nbr_i;
+  const int *__restrict pj = fix_history->nbr_j;
+  const int total = (int) fix_history->nbr_off[list->inum];
 
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  double sink[3] = {0.0, 0.0, 0.0};
+  double *fcur = sink, *tcur = sink;
+  int cur = -1;
+  double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+  const uintptr_t usink = (uintptr_t) sink;
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double xi0 = x[i][0], xi1 = x[i][1], xi2 = x[i][2];
-    const double radi = radius[i];
-    const double mi = rmass[i];
-    const Coef *ci = coef + type[i] * ntp1;
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    const bigint k0 = off[ii];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+  // the entries are processed in blocks, so that pass 2 finds x, radius of the block's
+  // atoms still in L1 (the owner sums carry over from one block to the next)
+  int tl[KB];
+  SoaBlock B;
+  const bool cu = coef_uniform;
+  const Coef c0 = coef[ntp1 + 1];
+  for (int kb = 0; kb < total; kb += KB) {
+    const int ke = (total - kb < KB) ? total : kb + KB;
 
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const bigint k = k0 + jj;
+    // pass 1: contact test, history of broken contacts cleared, touching entries listed
+    int nt = 0;
+    for (int k = kb; k < ke; k++) {
+      const int i = pi[k];
+      const int j = pj[k];
+      const double dx = x[i][0] - x[j][0];
+      const double dy = x[i][1] - x[j][1];
+      const double dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radsum = radius[i] + radius[j];
+      const int t = (rsq < radsum * radsum);
+      const int old = touch[k];
+      touch[k] = (unsigned char) t;
+      if (old > t) {
+        // the contact is broken: its history is cleared (rare)
+        double *h = hist + (bigint) k * NV;
+        h[0] = h[1] = h[2] = h[3] = h[4] = h[5] = 0.0;
+      }
+      tl[nt] = k;
+      nt += t;
+    }
+
+    if (cu) {
+      // pass 2, uniform coefficients: gather the block's contacts into SoA buffers, run the
+      // kernel as a loop the compiler vectorizes across contacts (2 or 4 lanes, the same
+      // IEEE operations per lane, so bitwise the scalar results; the divide/sqrt unit is
+      // the bottleneck of the kernel and packed divides/sqrts cost about the same as
+      // scalar ones), then write back in the original order.
+      for (int m = 0; m < nt; m++) {
+        const int k = tl[m];
+        const int i = pi[k];
+        const int j = pj[k];
+        const double dx = x[i][0] - x[j][0];
+        const double dy = x[i][1] - x[j][1];
+        const double dz = x[i][2] - x[j][2];
+        B.dx[m] = dx;
+        B.dy[m] = dy;
+        B.dz[m] = dz;
+        B.rsq[m] = dx * dx + dy * dy + dz * dz;
+        B.ri[m] = radius[i];
+        B.rj[m] = radius[j];
+        B.mi[m] = rmass[i];
+        B.mj[m] = rmass[j];
+        B.vi[0][m] = v[i][0];
+        B.vi[1][m] = v[i][1];
+        B.vi[2][m] = v[i][2];
+        B.vj[0][m] = v[j][0];
+        B.vj[1][m] = v[j][1];
+        B.vj[2][m] = v[j][2];
+        B.wi[0][m] = omega[i][0];
+        B.wi[1][m] = omega[i][1];
+        B.wi[2][m] = omega[i][2];
+        B.wj[0][m] = omega[j][0];
+        B.wj[1][m] = omega[j][1];
+        B.wj[2][m] = omega[j][2];
+        const double *h = hist + (bigint) k * NV;
+        for (int q = 0; q < NV; q++) B.h[q][m] = h[q];
+      }
+      soa_block<ROLL, UPD>(c0, tdamp, fnsign, dt, nt, B);
+      for (int m = 0; m < nt; m++) {
+        const int k = tl[m];
+        const int i = pi[k];
+        const int j = pj[k];
+        double *h = hist + (bigint) k * NV;
+        for (int q = 0; q < NV; q++) h[q] = B.h[q][m];
+#define OFX B.o[0][m]
+#define OFY B.o[1][m]
+#define OFZ B.o[2][m]
+#define OTIX B.o[3][m]
+#define OTIY B.o[4][m]
+#define OTIZ B.o[5][m]
+#define OTJX B.o[6][m]
+#define OTJY B.o[7][m]
+#define OTJZ B.o[8][m]
+      // new owner: add the previous owner's sums (to the sink if it is the same owner)
+      const bool ng = (i != cur);
+      cur = i;
+      double *ff = ng ? fcur : sink;
+      double *tf = ng ? tcur : sink;
+      ff[0] += fxi;
+      ff[1] += fyi;
+      ff[2] += fzi;
+      tf[0] += txi;
+      tf[1] += tyi;
+      tf[2] += tzi;
+      fcur = f0 + 3 * (bigint) i;
+      tcur = t0 + 3 * (bigint) i;
+      // restart the sums from +0.0 for a new owner: AND with an all-zero/all-one mask
+      // (a ?: on doubles is compiled to a branch, which is what this loop avoids)
+      const uint64_t keep = (uint64_t) 0 - (uint64_t) (!ng);
+      fxi = andmask(fxi, keep) + OFX;
+      fyi = andmask(fyi, keep) + OFY;
+      fzi = andmask(fzi, keep) + OFZ;
+      txi = andmask(txi, keep) + OTIX;
+      tyi = andmask(tyi, keep) + OTIY;
+      tzi = andmask(tzi, keep) + OTIZ;
+
+      // j side (owned j only; ghosts go to the sink), pointer chosen with a mask
+      const uintptr_t jm = (uintptr_t) 0 - (uintptr_t) (j < nlocal);
+      double *fj = (double *) ((((uintptr_t) (f0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
+      double *tj = (double *) ((((uintptr_t) (t0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
+      fj[0] -= OFX;
+      fj[1] -= OFY;
+      fj[2] -= OFZ;
+      tj[0] += OTJX;
+      tj[1] += OTJY;
+      tj[2] += OTJZ;
+#undef OFX
+#undef OFY
+#undef OFZ
+#undef OTIX
+#undef OTIY
+#undef OTIZ
+#undef OTJX
+#undef OTJY
+#undef OTJZ
+        if (EVFLAG)
+          ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, B.o[0][m], B.o[1][m], B.o[2][m], B.dx[m],
+                       B.dy[m], B.dz[m]);
+      }
+      continue;
+    }
+
+    // pass 2: touching entries of the block
+    for (int m = 0; m < nt; m++) {
+      const int k = tl[m];
+      const int i = pi[k];
+      const int j = pj[k];
+      const double xi0 = x[i][0], xi1 = x[i][1], xi2 = x[i][2];
       const double dx = xi0 - x[j][0];
       const double dy = xi1 - x[j][1];
       const double dz = xi2 - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radi = radius[i];
       const double radj = radius[j];
-      const double radsum = radi + radj;
-      if (rsq >= radsum * radsum) {
-        // not touching: the contact (if any) is broken, its history is cleared
-        if (touch[k]) {
-          touch[k] = 0;
-          double *h = hist + k * NV;
-          h[0] = h[1] = h[2] = h[3] = h[4] = h[5] = 0.0;
-        }
-        continue;
-      }
-      touch[k] = 1;
 
       KOut o;
-      kernel<ROLL, UPD>(ci[type[j]], tdamp, fnsign, dt, dx, dy, dz, rsq, radi, radj, mi, rmass[j],
-                        v[i], v[j], omega[i], omega[j], hist + k * NV, o);
+      kernel<ROLL, UPD>(coef[type[i] * ntp1 + type[j]], tdamp, fnsign, dt, dx, dy, dz, rsq, radi,
+                        radj, rmass[i], rmass[j], v[i], v[j], omega[i], omega[j],
+                        hist + (bigint) k * NV, o);
 
-      fxi += o.fx;
-      fyi += o.fy;
-      fzi += o.fz;
-      txi += o.tix;
-      tyi += o.tiy;
-      tzi += o.tiz;
-      if (j < nlocal) {
-        f[j][0] -= o.fx;
-        f[j][1] -= o.fy;
-        f[j][2] -= o.fz;
-        torque[j][0] += o.tjx;
-        torque[j][1] += o.tjy;
-        torque[j][2] += o.tjz;
-      }
+      // new owner: add the previous owner's sums (to the sink if it is the same owner)
+      const bool ng = (i != cur);
+      cur = i;
+      double *ff = ng ? fcur : sink;
+      double *tf = ng ? tcur : sink;
+      ff[0] += fxi;
+      ff[1] += fyi;
+      ff[2] += fzi;
+      tf[0] += txi;
+      tf[1] += tyi;
+      tf[2] += tzi;
+      fcur = f0 + 3 * (bigint) i;
+      tcur = t0 + 3 * (bigint) i;
+      // restart the sums from +0.0 for a new owner: AND with an all-zero/all-one mask
+      // (a ?: on doubles is compiled to a branch, which is what this loop avoids)
+      const uint64_t keep = (uint64_t) 0 - (uint64_t) (!ng);
+      fxi = andmask(fxi, keep) + o.fx;
+      fyi = andmask(fyi, keep) + o.fy;
+      fzi = andmask(fzi, keep) + o.fz;
+      txi = andmask(txi, keep) + o.tix;
+      tyi = andmask(tyi, keep) + o.tiy;
+      tzi = andmask(tzi, keep) + o.tiz;
+
+      // j side (owned j only; ghosts go to the sink), pointer chosen with a mask
+      const uintptr_t jm = (uintptr_t) 0 - (uintptr_t) (j < nlocal);
+      double *fj = (double *) ((((uintptr_t) (f0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
+      double *tj = (double *) ((((uintptr_t) (t0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
+      fj[0] -= o.fx;
+      fj[1] -= o.fy;
+      fj[2] -= o.fz;
+      tj[0] += o.tjx;
+      tj[1] += o.tjy;
+      tj[2] += o.tjz;
       if (EVFLAG) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, o.fx, o.fy, o.fz, dx, dy, dz);
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
-    torque[i][0] += txi;
-    torque[i][1] += tyi;
-    torque[i][2] += tzi;
   }
+  fcur[0] += fxi;
+  fcur[1] += fyi;
+  fcur[2] += fzi;
+  tcur[0] += txi;
+  tcur[1] += tyi;
+  tcur[2] += tzi;
 }
 
 template <int ROLL, int UPD, int EVFLAG> __attribute__((noinline)) void PairGranularPaper::eval_sse()
@@ -590,6 +790,19 @@ void PairGranularPaper::compute(int eflag, int vflag)
   // per-neighbor history matching the current list (rebuilt only after reneighboring)
   fix_history->prepare_neighbor_storage(list);
   const int upd = update->setupflag ? 0 : 1;
+
+  // one coefficient set for all type pairs? (then the kernel runs on SoA blocks)
+  {
+    const int n = atom->ntypes + 1;
+    const Coef &c0 = coef[n + 1];
+    coef_uniform = (roll_uniform >= 0) ? 1 : 0;
+    for (int i = 1; i < n && coef_uniform; i++)
+      for (int j = 1; j < n; j++)
+        if (memcmp(&coef[i * n + j], &c0, sizeof(Coef)) != 0) {
+          coef_uniform = 0;
+          break;
+        }
+  }
 
   switch (roll_uniform) {
     case ROLL_NONE: dispatch<ROLL_NONE>(upd, evflag); break;

@@ -59,6 +59,7 @@ class PairGranularPaper : public Pair {
   Coef *coef;         // [(ntypes+1)*(ntypes+1)]
   int roll_uniform;   // rolling model shared by all type pairs, -1 if mixed
   int use_avx;        // run the AVX build of the kernel (runtime CPU check)
+  int coef_uniform;   // all type pairs have the same Coef (kernel vectorized across contacts)
 
  protected:
 

@@ -65,6 +65,33 @@ def knob_points(summary: xr.Dataset, knob: str, reference: str | float) -> list[
     return sorted(points, key=lambda p: p.setting)
 
 
+def window_points(run_nc, windows=(0.5, 1.0, 2.0, 3.0)) -> list[KnobPoint]:
+    """The averaging-window knob from one long run: mu* over the first w strain of its steady
+    window against the whole window. The setting is the total strain such a run needs."""
+    from .statistics import blocked_standard_error
+
+    with xr.open_dataset(run_nc) as ds:
+        ds = ds.load()
+    if ds.attrs["status"] != "ok":
+        return []
+    start = float(ds.attrs["steady_start_strain"])
+    steady = ds.where(ds["strain"] >= start, drop=True)
+    strain_end = float(steady["strain"].values[-1])
+    full_mu = float(steady["mu_star"].mean())
+    full_se = blocked_standard_error(steady["mu_star"].values)
+    cost_per_strain = float(ds.attrs["atom_steps"]) / strain_end
+    points = []
+    for w in windows:
+        if start + w >= strain_end:
+            continue
+        part = steady.where(steady["strain"] <= start + w, drop=True)["mu_star"].values
+        se = blocked_standard_error(part, min_blocks=8)
+        points.append(KnobPoint("strain", round(start + w, 2), float(part.mean() - full_mu),
+                                float(math.hypot(se, full_se)), cost_per_strain * (start + w), False))
+    points.append(KnobPoint("strain", round(strain_end, 2), 0.0, 0.0, cost_per_strain * strain_end, True))
+    return points
+
+
 def shear_cost(config: dict, settings: dict) -> float:
     """Atom-steps of the shear stage of a run with these settings (on hss.defaults)."""
     run = merge_run(config, settings)
@@ -151,6 +178,8 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
     for knob, k in spec["knobs"].items():
         with xr.open_dataset(summaries[k["study"]]) as ds:
             knobs[knob] = knob_points(ds.load(), knob, k["reference"])
+    if "window_run" in summaries:
+        knobs["strain"] = window_points(summaries["window_run"])
     best = recommend(config, knobs, spec["tolerance_mu_star"])
     best["tolerance_mu_star"] = spec["tolerance_mu_star"]
     best["paper_atom_steps"] = paper_cost(config)

@@ -9,4 +9,7 @@ def study_inputs(wildcards):
 def convergence_inputs(wildcards):
     """summary.nc of each study named by a convergence knob, keyed by study."""
     studies = {k["study"] for k in CFG["convergence"]["knobs"].values()}
-    return {s: f"{RESULTS}/studies/{s}/summary.nc" for s in sorted(studies)}
+    inputs = {s: f"{RESULTS}/studies/{s}/summary.nc" for s in sorted(studies)}
+    # the averaging-window knob comes from the first long run of hss.runs
+    inputs["window_run"] = f"{RESULTS}/hss/{HSS_RUN_LIST_ORDERED[0]}/run.nc"
+    return inputs
