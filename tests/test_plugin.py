@@ -207,6 +207,29 @@ def test_two_rank_consistency(tmp_path, plugin_so, packing_data, roll):
     assert dpos < 1e-10 and dvel < 1e-8 and dome < 1e-8, (dpos, dvel, dome)
 
 
+@pytest.mark.parametrize("roll", ["cdt", "none"])
+def test_uniform_and_per_type_kernels_identical(tmp_path, plugin_so, packing_data, roll):
+    """One coefficient set for all type pairs runs the kernel vectorized across contacts;
+    different sets per type pair run it contact by contact.  Here the type pairs differ
+    only in a coefficient the model ignores (eta_r for cdt, mu_r/eta_r for none), so the
+    physics is the same and the two paths must agree bit for bit."""
+    two_types = f"read_data {packing_data} extra/atom/types 1\nset type 1 type/fraction 2 0.5 4242"
+    uni = f"pair_style granular/paper\npair_coeff * * {E_MOD} {NU} 0.7 0.5 0.1 0.3 {roll}"
+    per = (
+        "pair_style granular/paper\n"
+        f"pair_coeff 1 1 {E_MOD} {NU} 0.7 0.5 0.1 0.3 {roll}\n"
+        f"pair_coeff 1 2 {E_MOD} {NU} 0.7 0.5 0.1 0.6 {roll}\n"
+        f"pair_coeff 2 2 {E_MOD} {NU} 0.7 0.5 0.1 0.9 {roll}"
+    )
+    for tag, pair in (("uni", uni), ("per", per)):
+        script = shear_script(packing_data, pair, 500, f"{tag}.txt", plugin_so)
+        script = script.replace(f"read_data {packing_data}", two_types)
+        run_lmp(tmp_path, script, name=f"in.{tag}")
+    a, b = read_dump(tmp_path / "uni.txt"), read_dump(tmp_path / "per.txt")
+    assert a.shape == b.shape and np.abs(a[:, 4:7]).max() > 0.0
+    assert np.array_equal(a, b)
+
+
 # ---------------------------------------------------------------------------
 # (3) rolling torque under imposed relative rotation
 

@@ -516,13 +516,15 @@ inline __attribute__((always_inline)) double andmask(double a, uint64_t m)
 
 /* ---------------------------------------------------------------------- */
 
-/* Two flat passes over the neighbor entries (k = 0 .. total-1, ilist order):
+/* The neighbor entries (k = 0 .. total-1, ilist order) are processed as one flat list, in
+   blocks of KB entries, with two passes per block:
    1. branch-free contact test for every entry: the touching entries are written to a
       compact list (the touching test is data-dependent and ~50 % taken in a dense
       packing, so as a branch it is mispredicted about every second pair);
-   2. the contact kernel for the touching entries only, in the same order, in one loop
-      without a per-atom inner loop (whose data-dependent exit is mispredicted once
-      per atom).
+   2. the contact kernel for the touching entries only, in the same order, without a
+      per-atom inner loop (whose data-dependent exit is mispredicted once per atom).
+      With one coefficient set for all type pairs, the kernel runs on SoA buffers as a
+      loop vectorized across contacts (see soa_block), else contact by contact.
    The per-atom sums of i's own contacts are kept in registers and added to f[i] /
    torque[i] when the owner changes, as in a per-atom loop: the additions happen in
    exactly the same order, so the results are bitwise those of the nested loop.
@@ -576,7 +578,7 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
       const double dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       const double radsum = radius[i] + radius[j];
-      const int t = (rsq < radsum * radsum);
+      const int t = !(rsq >= radsum * radsum);    // (NaN counts as touching, as before)
       const int old = touch[k];
       touch[k] = (unsigned char) t;
       if (old > t) {
