@@ -15,7 +15,7 @@ import yaml
 
 from . import __version__
 from .config import REPO_ROOT, find_hss_run
-from .hss_output import read_series, series_dataset, steady_statistics, write_netcdf_atomic, SUMMARY_VARIABLES
+from .hss_output import SERIES_COLUMNS, read_series, series_dataset, steady_statistics, write_netcdf_atomic, SUMMARY_VARIABLES
 from .hss_setup import hss_setup
 from .lammps_env import lammps_version
 from .render import render_hss_input
@@ -67,7 +67,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -
 
 def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, setup, input_text, started) -> xr.Dataset:
     series_file = workdir / "series.txt"
-    data = read_series(series_file) if series_file.exists() else np.zeros((0, 18))
+    data = read_series(series_file) if series_file.exists() else np.zeros((0, len(SERIES_COLUMNS)))
     ds = series_dataset(data, setup.shear_rate, run["pressure_Pa"])
     status, reason = result.status, result.reason
     stats = steady_statistics(ds, run["steady_strain_min"]) if len(data) else {}

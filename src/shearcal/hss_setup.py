@@ -10,7 +10,7 @@ import math
 from dataclasses import asdict, dataclass
 
 from . import material as mat
-from .contact import epsd_as_sds
+from .contact import REFERENCE_PACKING, epsd_as_sds
 
 
 def material_of(config: dict, run: dict) -> mat.Material:
@@ -97,7 +97,9 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
         compression_max_chunks=250,
         settle_steps=chunk,
         particle_mass=material.mass,
-        mean_contact_force=mat.mean_contact_force(pressure, 0.6, 4.87, material.diameter),
+        mean_contact_force=mat.mean_contact_force(
+            pressure, REFERENCE_PACKING["solid_fraction"], REFERENCE_PACKING["coordination"], material.diameter
+        ),
         kinetic_energy_bound=runner["max_kinetic_to_elastic"] * flow_energy * run["particles"],
         overlap_bound=runner["max_overlap_fraction"] * material.diameter,
         k_roll=k_roll,
