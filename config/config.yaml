@@ -41,7 +41,10 @@ studies:
     compare_with: table3_shear_rate
     base: {particles: 1000, strain: 5.0}
     vary:
-      - [{inertial_number: 1.0e-3}, {inertial_number: 3.0e-3}, {inertial_number: 1.0e-2},
+      # the two slowest points average a shorter window (the window knob: 0.5 strain after
+      # the steady start is within 0.001 at N = 4000); each still has >= 1.5 strain of average
+      - [{inertial_number: 1.0e-4, strain: 2.5}, {inertial_number: 3.0e-4, strain: 3.5},
+         {inertial_number: 1.0e-3}, {inertial_number: 3.0e-3}, {inertial_number: 1.0e-2},
          {inertial_number: 3.0e-2}, {inertial_number: 1.0e-1}]
   table4_particle_number:       # where periodic boxes start to bias mu*
     compare_with: table4_particle_number
@@ -57,6 +60,10 @@ studies:
     base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0}
     vary:
       - [{timestep_fraction: 0.1}, {timestep_fraction: 0.25}, {timestep_fraction: 0.5}]
+  rolling_stiffness:             # sensitivity of mu* to the rolling stiffness mapping (EPSD)
+    base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0, rolling_friction: 0.1}
+    vary:
+      - [{rolling_stiffness_factor: 0.1}, {rolling_stiffness_factor: 1.0}, {rolling_stiffness_factor: 10.0}]
   table7_rolling_models:
     compare_with: table7_rolling_models
     base: {particles: 1000, inertial_number: 3.0e-3, strain: 4.0}
@@ -77,6 +84,14 @@ studies:
          {youngs_modulus_Pa: 2.5e10}, {sliding_friction: 0.0}, {sliding_friction: 1.0},
          {rolling_friction: 0.5}, {inertial_number: 0.1},
          {engine: native, rolling_model: sds, rolling_friction: 0.2}]
+  stability_timestep_E:         # the largest stable time step for each E (Rayleigh fractions)
+    kind: stability
+    base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3}
+    vary:
+      - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9},
+         {youngs_modulus_Pa: 2.5e10}]
+      - [{timestep_fraction: 0.25}, {timestep_fraction: 0.5}, {timestep_fraction: 0.75},
+         {timestep_fraction: 1.0}]
 convergence:
   tolerance_mu_star: 0.01
   knobs:
@@ -84,6 +99,7 @@ convergence:
     particles: {study: table4_particle_number, reference: max}
     youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
     timestep_fraction: {study: timestep, reference: min}
+    rolling_stiffness_factor: {study: rolling_stiffness, reference: 1.0}
 runner:
   mpi_ranks: 2
   progress_every_s: 60

@@ -110,6 +110,7 @@ properties:
           particles: {$ref: "#/$defs/knob"}
           youngs_modulus_Pa: {$ref: "#/$defs/knob"}
           timestep_fraction: {$ref: "#/$defs/knob"}
+          rolling_stiffness_factor: {$ref: "#/$defs/knob"}
 
   benchmark:
     type: object
@@ -246,6 +247,25 @@ $defs:
       description: >
         proportional gain of the pressure controller (fix deform/pressure, normalize/pressure yes),
         in units of the shear rate [1]: dL/dt = L k gamma_dot (1 - P/P_objective)
+    adaptive_sem_target:
+      type: number
+      exclusiveMinimum: 0
+      description: >
+        optional: shear in chunks (adaptive_chunk_strain) from restart files and stop once the
+        blocked standard error of mu* over the steady window is <= this [1]; 'strain' is then
+        the maximum. Absent: shear exactly 'strain'.
+    adaptive_chunk_strain:
+      type: number
+      exclusiveMinimum: 0
+      description: >
+        strain per chunk of an adaptive run [1] (default 0.5); also the shortest steady window
+        the stopping rule accepts
+    rolling_stiffness_factor:
+      type: number
+      exclusiveMinimum: 0
+      description: >
+        multiplier on the rolling stiffness k_r (EPSD eq 19, EPSD2 eq 39, native sds) for this
+        run [1], > 0; default contact.rolling_stiffness_factor (the rolling-stiffness knob)
     timestep_rule:
       type: string
       enum: [t_bc, rayleigh]

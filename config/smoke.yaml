@@ -30,6 +30,8 @@ hss:
   runs:
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.2}
+    # run length from statistics: chunks of 0.5 strain until SE(mu*) <= 0.01 (max 4 strain)
+    - {sliding_friction: 0.25, rolling_friction: 0.0, strain: 4.0, adaptive_sem_target: 0.01}
 studies:                        # reduced versions of the paper's Tables 3, 4, 5 and 7
   table3_shear_rate:
     compare_with: table3_shear_rate
@@ -43,6 +45,10 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
     compare_with: table5_youngs_modulus
     vary:
       - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
+  rolling_stiffness:
+    base: {rolling_friction: 0.1}
+    vary:
+      - [{rolling_stiffness_factor: 0.1}, {rolling_stiffness_factor: 1.0}, {rolling_stiffness_factor: 10.0}]
   table7_rolling_models:
     compare_with: table7_rolling_models
     vary:
@@ -65,6 +71,7 @@ convergence:
     inertial_number: {study: table3_shear_rate, reference: min}
     particles: {study: table4_particle_number, reference: max}
     youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
+    rolling_stiffness_factor: {study: rolling_stiffness, reference: 1.0}
 runner:
   mpi_ranks: 1
   progress_every_s: 10

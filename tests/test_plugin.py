@@ -234,14 +234,19 @@ def test_uniform_and_per_type_kernels_identical(tmp_path, plugin_so, packing_dat
 # (3) rolling torque under imposed relative rotation
 
 
-def _imposed_rolling(tmp_path, plugin_so, roll, mur, etar, w, steps, dt=1e-6, delta=1e-6):
+def _imposed_rolling(tmp_path, plugin_so, roll, mur, etar, w, steps, dt=1e-6, delta=1e-6, coeff_extra="",
+                     omegas=None):
     """Two fixed spheres (no time integration) with imposed omega_z on atom 1.
-    mu = 0, so the only torque is the rolling resistance torque."""
+    mu = 0, so the only torque is the rolling resistance torque. ``steps`` are the cumulative
+    step counts at which the torques are dumped; ``omegas`` (optional) the omega_z imposed from
+    the previous dump to each one (default: w throughout)."""
     x = (DIAM - delta) / 2.0
     dumps = []
     runs = ""
     done = 0
     for k, n in enumerate(steps):
+        if omegas is not None:
+            runs += f"set atom 1 omega 0 0 {omegas[k]}\n"
         runs += f"run {n - done}\nwrite_dump all custom t{k}.txt id tqx tqy tqz modify format float %.17g sort id\n"
         dumps.append(tmp_path / f"t{k}.txt")
         done = n
@@ -256,7 +261,7 @@ set type 1 diameter {DIAM} density {RHO}
 velocity all set 0 0 0
 set atom 1 omega 0 0 {w}
 pair_style granular/paper
-pair_coeff * * {E_MOD} {NU} 0.9 0.0 {mur} {etar} {roll}
+pair_coeff * * {E_MOD} {NU} 0.9 0.0 {mur} {etar} {roll}{coeff_extra}
 neighbor 0.0001 bin
 timestep {dt}
 thermo 100000
@@ -300,6 +305,143 @@ def test_epsd_damping_and_epsd2(tmp_path, plugin_so):
     tq2, *_ = _imposed_rolling(tmp_path, plugin_so, "epsd2", mur, 0.0, w, [5], dt)
     kr2 = 8.0 * gstar() * a * rstar**2
     assert tq2[0][0, 3] == pytest.approx(-min(kr2 * w * dt * 5, mur * rstar * fn), rel=1e-9)
+
+
+def test_epsd_unloading_and_reversal_follow_elastic_plastic_path(tmp_path, plugin_so):
+    """Roll past saturation, then reverse: the torque unloads along the same slope k_r (the
+    spring keeps its clipped value, no memory of the plastic rolling), crosses zero and
+    saturates at the opposite limit."""
+    mur, w, dt = 0.1, 10.0, 1e-6
+    # cumulative dump steps and the omega imposed before each
+    steps = [20000, 20100, 20000 + 2 * 20000, 20000 + 3 * 20000]
+    omegas = [w, -w, -w, w]
+    tq, rstar, fn, kn, a = _imposed_rolling(tmp_path, plugin_so, "epsd", mur, 0.0, w, steps, dt, omegas=omegas)
+    kr = 2.25 * kn * mur**2 * rstar**2
+    mmax = mur * rstar * fn
+    assert kr * w * dt * 100 < mmax  # 100 reversed steps stay elastic
+    assert tq[0][0, 3] == pytest.approx(-mmax, rel=1e-9)  # loaded to the limit (plastic)
+    # 100 steps after reversal: unloaded elastically by k_r w dt per step from the limit
+    assert tq[1][0, 3] == pytest.approx(-mmax + kr * w * dt * 100, rel=1e-9)
+    # long after reversal: the opposite limit, then back again
+    assert tq[2][0, 3] == pytest.approx(+mmax, rel=1e-9)
+    assert tq[3][0, 3] == pytest.approx(-mmax, rel=1e-9)
+    for t in tq:  # action = reaction
+        assert t[1, 3] == pytest.approx(-t[0, 3], rel=1e-12)
+
+
+@pytest.mark.parametrize("roll", ["epsd", "epsd2"])
+def test_kr_factor_scales_stiffness_not_limit(tmp_path, plugin_so, roll):
+    """pair_coeff ... kr_factor f (the rolling-stiffness knob): slope x f, same torque limit."""
+    mur, w, dt, n = 0.1, 10.0, 1e-6, 5
+    base, rstar, fn, kn, a = _imposed_rolling(tmp_path, plugin_so, roll, mur, 0.0, w, [n, 40000], dt)
+    (tmp_path / "f").mkdir()
+    scaled, *_ = _imposed_rolling(tmp_path / "f", plugin_so, roll, mur, 0.0, w, [n, 40000], dt,
+                                  coeff_extra=" kr_factor 0.1")
+    assert abs(base[0][0, 3]) < mur * rstar * fn  # elastic at the first dump
+    assert scaled[0][0, 3] == pytest.approx(0.1 * base[0][0, 3], rel=1e-9)
+    assert scaled[1][0, 3] == pytest.approx(base[1][0, 3], rel=1e-12) == -mur * rstar * fn
+
+
+@pytest.mark.parametrize("etar", [0.0, 0.3])
+def test_free_rolling_oscillation_decays_at_the_dashpot_rate(tmp_path, plugin_so, etar):
+    """Two spheres held in place (forces zeroed) but free to spin, started counter-rotating
+    below the torque limit: the relative angle theta obeys I_red theta'' = -k_r theta - C_r theta'
+    with I_red = I/2 (I = 0.4 m r^2) and C_r = 2 eta_r sqrt(I_r k_r), I_r = 1.4 m r^2 / 2 (eq 22-23).
+    The relative spin decays as exp(-C_r t / (2 I_red)) at the damped frequency."""
+    delta, dt, mur, w0 = 1e-6, 1e-7, 0.1, 50.0
+    x = (DIAM - delta) / 2.0
+    nsteps = 8000
+    script = HEADER + f"""
+boundary f f f
+plugin load {plugin_so}
+region box block -0.002 0.002 -0.002 0.002 -0.002 0.002
+create_box 1 box
+create_atoms 1 single {-x} 0 0
+create_atoms 1 single {x} 0 0
+set type 1 diameter {DIAM} density {RHO}
+velocity all set 0 0 0
+set atom 1 omega 0 0 {w0}
+set atom 2 omega 0 0 {-w0}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} 0.9 0.0 {mur} {etar} epsd
+neighbor 0.0001 bin
+fix 1 all nve/sphere
+fix 2 all setforce 0.0 0.0 0.0
+timestep {dt}
+dump d all custom 1 w.dump id omegaz
+dump_modify d sort id format float %.17g
+thermo 100000
+run {nsteps}
+"""
+    run_lmp(tmp_path, script)
+    lines = (tmp_path / "w.dump").read_text().splitlines()
+    starts = [i + 1 for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS")]
+    om = np.array([[float(lines[i].split()[1]), float(lines[i + 1].split()[1])] for i in starts])
+    wrel = om[:, 0] - om[:, 1]
+    t = np.arange(len(wrel)) * dt
+    m = sphere_mass()
+    rstar = DIAM / 4.0
+    a = math.sqrt(rstar * delta)
+    kn = 4.0 / 3.0 * estar() * a
+    kr = 2.25 * kn * mur**2 * rstar**2
+    i_red = 0.4 * m * (DIAM / 2) ** 2 / 2.0
+    cr = 2.0 * etar * math.sqrt(0.7 * m * (DIAM / 2) ** 2 * kr)
+    assert kr * 2 * w0 * math.sqrt(i_red / kr) < mur * rstar * fn_of(delta)  # never saturates
+    omega0 = math.sqrt(kr / i_red)
+    sigma = cr / (2.0 * i_red)
+    omega_d = math.sqrt(omega0**2 - sigma**2)
+    # half-periods from the zero crossings of the relative spin
+    s = np.sign(wrel)
+    idx = np.flatnonzero(s[1:] != s[:-1])
+    tc = t[idx] - wrel[idx] * (t[idx + 1] - t[idx]) / (wrel[idx + 1] - wrel[idx])
+    half = np.diff(tc)
+    assert len(half) >= 3
+    assert np.mean(half) == pytest.approx(math.pi / omega_d, rel=2e-3)
+    # decay of the extremes between crossings: |w| peaks shrink by exp(-sigma pi/omega_d)
+    peaks = np.array([np.abs(wrel[i:j]).max() for i, j in zip(idx[:-1], idx[1:])])
+    ratios = peaks[1:] / peaks[:-1]
+    assert np.all(ratios == pytest.approx(math.exp(-sigma * math.pi / omega_d), rel=5e-3, abs=2e-4))
+    if etar == 0.0:
+        assert np.all(np.abs(ratios - 1.0) < 1e-3)  # undamped: no loss
+
+
+def fn_of(delta: float) -> float:
+    """Hertz normal force of two equal spheres at overlap delta (eq 9)."""
+    a = math.sqrt(DIAM / 4.0 * delta)
+    return 4.0 / 3.0 * estar() * a * delta
+
+
+def test_no_memory_growth_over_long_sheared_run(tmp_path, plugin_so, packing_data):
+    """40k steps of a sheared packing, with contacts made and broken and the neighbour lists
+    rebuilt throughout: the dynamically allocated memory (LAMMPS 'info memory', from malloc)
+    stops growing once the history arrays have their working size."""
+    chunks = 20
+    body = "".join("run 2000\ninfo memory\n" for _ in range(chunks))
+    script = HEADER + f"""
+boundary p p p
+read_data {packing_data}
+plugin load {plugin_so}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} 0.7 0.5 0.1 0.3 epsd
+neighbor 0.00002 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/sphere
+fix 2 all deform 1 xy erate 2000.0 remap v
+timestep 2e-8
+thermo 2000
+{body}
+"""
+    out = run_lmp(tmp_path, script)
+    import re
+
+    mem = [float(v) for v in re.findall(r"Total dynamically allocated memory: ([0-9.eE+-]+) Mbyte", out)]
+    assert len(mem) == chunks
+    builds = [int(v) for v in re.findall(r"Neighbor list builds = (\d+)", out)]
+    assert sum(builds) > 50  # the history really was re-gathered many times
+    settled = mem[chunks // 4:]
+    # 'info memory' prints 4 significant digits (10 kB here); a leak of even 10 bytes per
+    # contact per rebuild (~1000 contacts x ~650 rebuilds after the first quarter) is 6.5 MB
+    assert max(settled) - min(settled) <= 0.05, mem
 
 
 @pytest.mark.parametrize("w", [10.0, -7.0])

@@ -48,3 +48,37 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
     dt_rows = np.diff(t)
     assert dt_rows.max() < 1.5 * np.median(dt_rows)
     assert xr.open_dataset(out).attrs["status"] == "ok"
+
+
+def test_adaptive_run_stops_on_standard_error(tmp_path, monkeypatch):
+    """A chunked run (adaptive_sem_target) shears 0.5 strain at a time from restart files and
+    stops where shearcal.run_length says; replaying the rule on its own series agrees."""
+    from shearcal import run_length
+
+    monkeypatch.chdir(tmp_path)
+    cfg = load_config(REPO / "config" / "smoke.yaml")
+    index = next(i for i, r in enumerate(cfg["hss"]["runs"]) if "adaptive_sem_target" in r)
+    run = resolve_hss_run(cfg, index)
+    name = hss_run_name(run)
+    ds = run_hss(cfg, name, Path(name) / "run.nc", Path("log.lammps"), ranks=1)
+    assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
+    chunks = int(ds.attrs["adaptive_chunks"])
+    gd = float(ds.attrs["derived_shear_rate"])
+    strain_end = float(ds["time"].values[-1]) * gd  # nominal strain, gamma_dot t
+    chunk, start = run["adaptive_chunk_strain"] if "adaptive_chunk_strain" in run else 0.5, run["steady_strain_min"]
+    assert chunks >= 2  # the first chunk (to 1.0 strain) cannot hold a 0.5-strain steady window
+    assert strain_end == pytest.approx(min(start + chunk * chunks, run["strain"]), abs=0.011)
+    t = ds["time"].values
+    assert np.all(np.diff(t) > 0) and np.diff(t).max() < 1.5 * np.median(np.diff(t))  # seamless chunks
+    target = run["adaptive_sem_target"]
+    stopped_early = strain_end < run["strain"] - 1e-6
+    if stopped_early:
+        assert float(ds.attrs["steady_mu_star_sem"]) <= target
+    else:
+        assert "maximum strain" in ds.attrs["adaptive_stop_reason"]
+    # the same rule on the finished series stops at the same place
+    replayed = run_length.replay(ds, gd, start, target, chunk, chunk, run["strain"])
+    assert replayed.strain == pytest.approx(strain_end, abs=1e-9)
+    # a looser target can only stop earlier, a tighter one later
+    assert run_length.replay(ds, gd, start, 10 * target, chunk, chunk, run["strain"]).strain <= strain_end
+    assert run_length.replay(ds, gd, start, target / 10, chunk, chunk, run["strain"]).strain >= strain_end

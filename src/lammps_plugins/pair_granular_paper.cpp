@@ -45,7 +45,7 @@ PairGranularPaper::PairGranularPaper(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   centroidstressflag = CENTROID_NOTAVAIL;
 
-  E = nu = cor = mu = mur = etar = nullptr;
+  E = nu = cor = mu = mur = etar = krf = nullptr;
   rollmodel = nullptr;
   kn43 = kt8 = dampc = nullptr;
   maxrad = nullptr;
@@ -80,6 +80,7 @@ PairGranularPaper::~PairGranularPaper()
     memory->destroy(mu);
     memory->destroy(mur);
     memory->destroy(etar);
+    memory->destroy(krf);
     memory->destroy(rollmodel);
     memory->destroy(kn43);
     memory->destroy(kt8);
@@ -105,6 +106,7 @@ void PairGranularPaper::allocate()
   memory->create(mu, n, n, "pair:mu");
   memory->create(mur, n, n, "pair:mur");
   memory->create(etar, n, n, "pair:etar");
+  memory->create(krf, n, n, "pair:krf");
   memory->create(rollmodel, n, n, "pair:rollmodel");
   memory->create(kn43, n, n, "pair:kn43");
   memory->create(kt8, n, n, "pair:kt8");
@@ -157,9 +159,11 @@ void PairGranularPaper::derive(int i, int j)
 
 void PairGranularPaper::coeff(int narg, char **arg)
 {
-  if (narg != 9)
+  // optional trailing "kr_factor f": rolling stiffness (EPSD, EPSD2) scaled by f, for the
+  // rolling-stiffness sensitivity knob; f = 1 is the paper's law
+  if (narg != 9 && narg != 11)
     error->all(FLERR,
-               "pair_coeff for granular/paper: I J E nu e mu mu_r eta_r none|cdt|epsd|epsd2");
+               "pair_coeff for granular/paper: I J E nu e mu mu_r eta_r none|cdt|epsd|epsd2 [kr_factor f]");
   if (!allocated) allocate();
 
   int ilo, ihi, jlo, jhi;
@@ -178,6 +182,13 @@ void PairGranularPaper::coeff(int narg, char **arg)
   else if (strcmp(arg[8], "epsd") == 0) roll = ROLL_EPSD;
   else if (strcmp(arg[8], "epsd2") == 0) roll = ROLL_EPSD2;
   else error->all(FLERR, "Unknown granular/paper rolling model {}", arg[8]);
+  double krf_one = 1.0;
+  if (narg == 11) {
+    if (strcmp(arg[9], "kr_factor") != 0)
+      error->all(FLERR, "Unknown granular/paper pair_coeff keyword {}", arg[9]);
+    krf_one = utils::numeric(FLERR, arg[10], false, lmp);
+    if (krf_one <= 0.0) error->all(FLERR, "granular/paper kr_factor must be > 0");
+  }
 
   if (E_one <= 0.0 || nu_one <= -1.0 || nu_one >= 0.5 || e_one <= 0.0 || e_one > 1.0 ||
       mu_one < 0.0 || mur_one < 0.0 || etar_one < 0.0)
@@ -192,6 +203,7 @@ void PairGranularPaper::coeff(int narg, char **arg)
       mu[i][j] = mu_one;
       mur[i][j] = mur_one;
       etar[i][j] = etar_one;
+      krf[i][j] = krf_one;
       rollmodel[i][j] = roll;
       derive(i, j);
       setflag[i][j] = 1;
@@ -247,6 +259,7 @@ double PairGranularPaper::init_one(int i, int j)
   mu[j][i] = mu[i][j];
   mur[j][i] = mur[i][j];
   etar[j][i] = etar[i][j];
+  krf[j][i] = krf[i][j];
   rollmodel[j][i] = rollmodel[i][j];
   kn43[j][i] = kn43[i][j];
   kt8[j][i] = kt8[i][j];
@@ -260,7 +273,8 @@ double PairGranularPaper::init_one(int i, int j)
   c.dampt = dampc[i][j] / ROOTTHREEBYTWO * sqrt(kt8[i][j]);
   c.mu = mu[i][j];
   c.mur = mur[i][j];
-  c.krc = 2.25 * kn43[i][j] * mur[i][j] * mur[i][j];
+  c.krc = 2.25 * kn43[i][j] * mur[i][j] * mur[i][j] * krf[i][j];
+  c.krf = krf[i][j];
   c.etar2 = etar[i][j] * 2.0;
   c.roll = rollmodel[i][j];
   c.pad = 0;
@@ -411,7 +425,7 @@ kernel(const PairGranularPaper::Coef &c, const int tdamp, const double fnsign, c
       h[3] = h[4] = h[5] = 0.0;
     } else {
       const double kr = (roll == PairGranularPaper::ROLL_EPSD) ? c.krc * a * Reff * Reff
-                                                                 : kt * Reff * Reff;
+                                                                 : c.krf * kt * Reff * Reff;
       double mx = h[3], my = h[4], mz = h[5];
       if (UPD) {
         const double m2 = mx * mx + my * my + mz * mz;
@@ -859,8 +873,8 @@ void PairGranularPaper::write_restart(FILE *fp)
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
       if (setflag[i][j]) {
-        double buf[6] = {E[i][j], nu[i][j], cor[i][j], mu[i][j], mur[i][j], etar[i][j]};
-        fwrite(buf, sizeof(double), 6, fp);
+        double buf[7] = {E[i][j], nu[i][j], cor[i][j], mu[i][j], mur[i][j], etar[i][j], krf[i][j]};
+        fwrite(buf, sizeof(double), 7, fp);
         fwrite(&rollmodel[i][j], sizeof(int), 1, fp);
       }
     }
@@ -876,12 +890,13 @@ void PairGranularPaper::read_restart(FILE *fp)
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
       if (setflag[i][j]) {
-        double buf[6];
+        const int nbuf = restart_version >= 1 ? 7 : 6;
+        double buf[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0};
         if (me == 0) {
-          utils::sfread(FLERR, buf, sizeof(double), 6, fp, nullptr, error);
+          utils::sfread(FLERR, buf, sizeof(double), nbuf, fp, nullptr, error);
           utils::sfread(FLERR, &rollmodel[i][j], sizeof(int), 1, fp, nullptr, error);
         }
-        MPI_Bcast(buf, 6, MPI_DOUBLE, 0, world);
+        MPI_Bcast(buf, 7, MPI_DOUBLE, 0, world);
         MPI_Bcast(&rollmodel[i][j], 1, MPI_INT, 0, world);
         E[i][j] = buf[0];
         nu[i][j] = buf[1];
@@ -889,14 +904,20 @@ void PairGranularPaper::read_restart(FILE *fp)
         mu[i][j] = buf[3];
         mur[i][j] = buf[4];
         etar[i][j] = buf[5];
+        krf[i][j] = buf[6];
         derive(i, j);
       }
     }
 }
 
+// The restart format version rides in the upper bits of tdamp_flag (0 or 1), so that files
+// written before kr_factor existed (version 0: 6 doubles per pair) still read.
+static constexpr int RESTART_VERSION = 1;
+
 void PairGranularPaper::write_restart_settings(FILE *fp)
 {
-  fwrite(&tdamp_flag, sizeof(int), 1, fp);
+  const int tagged = tdamp_flag | (RESTART_VERSION << 4);
+  fwrite(&tagged, sizeof(int), 1, fp);
   fwrite(&fncrit_mode, sizeof(int), 1, fp);
 }
 
@@ -907,6 +928,8 @@ void PairGranularPaper::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &fncrit_mode, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&tdamp_flag, 1, MPI_INT, 0, world);
+  restart_version = tdamp_flag >> 4;
+  tdamp_flag &= 15;
   MPI_Bcast(&fncrit_mode, 1, MPI_INT, 0, world);
 }
 

@@ -31,7 +31,7 @@ class PairGranularPaper : public Pair {
 
  protected:
   // per type-pair input coefficients
-  double **E, **nu, **cor, **mu, **mur, **etar;
+  double **E, **nu, **cor, **mu, **mur, **etar, **krf;
   int **rollmodel;
   // derived
   double **kn43;      // 4/3 E*
@@ -40,6 +40,7 @@ class PairGranularPaper : public Pair {
 
   int tdamp_flag;     // 1: tangential damping while sticking (default), 0: none
   int fncrit_mode;    // FNCRIT_CLIP (default) or FNCRIT_ABS
+  int restart_version = 0;    // format of the restart being read (see write_restart_settings)
   double *maxrad;     // per type max radius (for cutoffs)
 
  public:
@@ -53,6 +54,7 @@ class PairGranularPaper : public Pair {
     double mur;      // rolling friction
     double krc;      // EPSD: k_r = krc a r*^2, krc = 2.25 kn43 mu_r^2;  EPSD2: kt8
     double etar2;    // 2 eta_r
+    double krf;      // rolling stiffness factor (kr_factor; 1 = the paper's law)
     int roll;        // rolling model
     int pad;
   };

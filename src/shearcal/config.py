@@ -140,7 +140,14 @@ def canonical_run(run: dict) -> dict:
         run["rolling_model"] = "none"
     if run["rolling_model"] in ("none", "cdt"):  # no rolling dashpot in these laws
         run["rolling_damping_eta_r"] = 0.0
+    if run["rolling_model"] in ("none", "cdt"):  # no rolling spring to scale either
+        run.pop("rolling_stiffness_factor", None)
     return run
+
+
+def rolling_stiffness_factor(config: dict, run: dict) -> float:
+    """The run's multiplier on the rolling stiffness: its own, else contact's (the default)."""
+    return float(run.get("rolling_stiffness_factor", config["contact"]["rolling_stiffness_factor"]))
 
 
 # Settings that are in the name proper (the physics); any other setting that differs from
@@ -149,7 +156,8 @@ NAMED_KEYS = ("engine", "rolling_model", "rolling_damping_eta_r", "sliding_frict
               "youngs_modulus_Pa", "particles", "inertial_number")
 _TAGS = {"timestep_fraction": "dt", "timestep_rule": "", "strain": "g", "seed": "s", "pressure_Pa": "P",
          "steady_strain_min": "w", "output_interval_strain": "out", "initial_solid_fraction": "phi0",
-         "compression_strain_rate": "cr", "pressure_gain": "k"}
+         "compression_strain_rate": "cr", "pressure_gain": "k", "rolling_stiffness_factor": "kr",
+         "adaptive_sem_target": "se", "adaptive_chunk_strain": "ch"}
 
 
 def numerics_tag(run: dict, defaults: dict) -> str:
@@ -160,7 +168,7 @@ def numerics_tag(run: dict, defaults: dict) -> str:
     for key, short in _TAGS.items():
         if key.startswith("timestep"):
             continue
-        if run[key] != defaults[key]:
+        if run.get(key, defaults.get(key)) != defaults.get(key):
             parts.append(f"{short}{format_number(run[key])}")
     return "_".join(parts)
 
@@ -169,10 +177,14 @@ def merge_run(config: dict, *overrides: dict) -> dict:
     """hss.defaults, then each override in turn; E from the material unless overridden."""
     defaults = dict(config["hss"]["defaults"])
     defaults.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
+    defaults.setdefault("rolling_stiffness_factor", config["contact"]["rolling_stiffness_factor"])
     run = dict(defaults)
     for o in overrides:
         run.update(o)
     run = canonical_run(run)
+    # a factor equal to the contact default is kept out of the run (one name, one physics json)
+    if run.get("rolling_stiffness_factor") == defaults["rolling_stiffness_factor"]:
+        run.pop("rolling_stiffness_factor", None)
     run["numerics_tag"] = numerics_tag(run, defaults)
     return run
 

@@ -117,12 +117,13 @@ def pair_coeff(
     ``native``: LAMMPS ``pair_style granular`` with the mapping in this module's docstring.
     """
     if engine == "plugin":
-        if rolling_stiffness_factor != 1.0:
-            raise ValueError("the plugin evaluates k_r per contact (eq 19): rolling_stiffness_factor must be 1")
         model = rolling_model if rolling_friction > 0.0 else "none"
+        # k_r is evaluated per contact (eq 19, EPSD; eq 39, EPSD2); kr_factor scales it (knob)
+        scaled = f" kr_factor {rolling_stiffness_factor:.10g}" if rolling_stiffness_factor != 1.0 else ""
         return (
             f"pair_coeff {types} {material.youngs_modulus:.10g} {material.poisson:.10g} "
             f"{material.restitution:.10g} {sliding_friction:.10g} {rolling_friction:.10g} {eta_r:.10g} {model}"
+            f"{scaled}"
         )
     if engine != "native":
         raise ValueError(f"unknown contact engine '{engine}'")

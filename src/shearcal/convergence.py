@@ -2,6 +2,8 @@
 
 For each knob (a study that varies one setting), the error of a setting is its steady mu* minus
 the mu* of the study's most accurate setting (its reference), with the combined standard error.
+Knobs that change the contact law rather than the numerics (the rolling stiffness mapping) are
+measured and plotted but never traded: the recommendation keeps their reference setting.
 A combination of settings is predicted to be off by the sum over knobs of (|error| + SE) -
 conservative: errors are assumed to add, never to cancel. Its cost is computed, not guessed:
 atom-steps of the shear stage from :func:`shearcal.hss_setup.hss_setup` (N x strain / (gamma_dot dt)).
@@ -25,7 +27,10 @@ KNOB_COLUMNS = {
     "particles": "particles",
     "youngs_modulus_Pa": "youngs_modulus_Pa",
     "timestep_fraction": "timestep_fraction",
+    "rolling_stiffness_factor": "rolling_stiffness_factor",
 }
+# knobs of the law itself (sensitivity only, not part of the recommendation)
+LAW_KNOBS = ("rolling_stiffness_factor",)
 
 
 @dataclass(frozen=True)
@@ -101,7 +106,7 @@ def shear_cost(config: dict, settings: dict) -> float:
 
 def recommend(config: dict, knobs: dict[str, list[KnobPoint]], tolerance: float) -> dict:
     """Cheapest combination of knob settings with predicted |mu* error| <= tolerance."""
-    names = sorted(knobs)
+    names = sorted(n for n in knobs if n not in LAW_KNOBS and knobs[n])
     best = None
     for combo in itertools.product(*(knobs[n] for n in names)):
         predicted = sum(p.bound for p in combo)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
+import itertools
 import json
 import math
 import subprocess
@@ -20,6 +22,7 @@ from .hss_setup import hss_setup
 from .lammps_env import lammps_version
 from .render import render_hss_input
 from .runner import LammpsResult, run_lammps
+from . import run_length
 from . import statistics as st
 
 
@@ -33,36 +36,91 @@ def git_commit() -> str:
 
 
 def _latest_restart(workdir: Path) -> Path | None:
-    files = [p for p in (workdir / "restart.shear.a", workdir / "restart.shear.b") if p.exists() and p.stat().st_size > 0]
+    files = [workdir / f"restart.shear.{k}" for k in ("a", "b", "end")]
+    files = [p for p in files if p.exists() and p.stat().st_size > 0]
     return max(files, key=lambda p: p.stat().st_mtime) if files else None
 
 
 def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -> xr.Dataset:
-    """Simulate HSS run ``name`` of ``config`` and write ``out_nc`` (whatever the outcome)."""
+    """Simulate HSS run ``name`` of ``config`` and write ``out_nc`` (whatever the outcome).
+
+    With ``adaptive_sem_target`` set, the shear proceeds in chunks of ``adaptive_chunk_strain``
+    from restart files until :mod:`shearcal.run_length` says stop (``strain`` is the maximum).
+    """
     name, run = find_hss_run(config, name)
     out_nc = Path(out_nc)
     workdir = (out_nc.parent / "work").resolve()
     workdir.mkdir(parents=True, exist_ok=True)
-    resume = _latest_restart(workdir) if (workdir / "series.txt").exists() else None
-    text, setup = render_hss_input(config, run, workdir.resolve(), resume_from=resume)
-    input_file = workdir / ("in.resume.lammps" if resume else "in.lammps")
-    input_file.write_text(text)
+    setup = hss_setup(config, run)
+    adaptive = run.get("adaptive_sem_target")
+    chunk = float(run.get("adaptive_chunk_strain", 0.5))
     started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    result = run_lammps(
-        input_file, Path(log_file).resolve(), ranks=ranks, total_steps=setup.shear_steps,
-        progress_every=config["runner"]["progress_every_s"], label=name,
-    )
-    if resume and result.status != "ok":
-        # A corrupt or incompatible restart must not block the run forever: start afresh.
-        print(f"[{name}] resume from {resume.name} failed ({result.reason}); starting afresh", file=sys.stderr)
-        for p in workdir.glob("restart.shear.*"):
-            p.unlink()
-        (workdir / "series.txt").unlink(missing_ok=True)
-        return run_hss(config, name, out_nc, log_file, ranks)
-    ds = build_run_dataset(config, run, name, workdir, result, setup, text, started)
+    results: list[LammpsResult] = []
+    decision = None
+    for n_chunk in itertools.count():
+        series_file = workdir / "series.txt"
+        resume = _latest_restart(workdir) if series_file.exists() else None
+        upto = None
+        if adaptive:
+            done = _series(series_file, setup, run)
+            done_strain = run_length.nominal_strain(done, setup.shear_rate)
+            target = run_length.next_chunk_strain(done_strain, run["steady_strain_min"], chunk, run["strain"])
+            per_row = setup.output_every * setup.shear_rate * setup.timestep
+            upto = setup.output_every * math.ceil(target / per_row - 1e-9)
+        text, setup = render_hss_input(config, run, workdir, resume_from=resume, upto_step=upto)
+        input_file = workdir / ("in.resume.lammps" if resume else "in.lammps")
+        input_file.write_text(text)
+        log = Path(log_file).resolve()
+        if n_chunk:
+            log = log.with_name(f"{log.stem}.chunk{n_chunk}{log.suffix}")
+        result = run_lammps(
+            input_file, log, ranks=ranks, total_steps=upto or setup.shear_steps,
+            progress_every=config["runner"]["progress_every_s"], label=name,
+        )
+        if resume and result.status != "ok" and not results:
+            # A corrupt or incompatible restart must not block the run forever: start afresh.
+            print(f"[{name}] resume from {resume.name} failed ({result.reason}); starting afresh", file=sys.stderr)
+            for p in workdir.glob("restart.shear.*"):
+                p.unlink()
+            series_file.unlink(missing_ok=True)
+            return run_hss(config, name, out_nc, log_file, ranks)
+        results.append(result)
+        if not adaptive or result.status != "ok":
+            break
+        decision = run_length.decide(_series(series_file, setup, run), setup.shear_rate, run["steady_strain_min"], adaptive,
+                                     chunk, run["strain"])
+        print(f"[{name}] chunk {n_chunk + 1}: strain {decision.strain:.2f}, SE(mu*) {decision.mu_star_sem:.2g}"
+              f"{' -> stop: ' + decision.reason if decision.stop else ''}", file=sys.stderr)
+        if decision.stop:
+            break
+        if decision.strain <= done_strain + 1e-9:  # a chunk that made no progress must not loop
+            raise RuntimeError(f"[{name}] adaptive chunk made no progress at strain {done_strain:.3f}")
+    ds = build_run_dataset(config, run, name, workdir, _combined(results), setup, text, started)
+    if decision is not None:
+        ds.attrs["adaptive_stop_reason"] = decision.reason
+        ds.attrs["adaptive_chunks"] = len(results)
     write_netcdf_atomic(ds, out_nc)
     print(f"[{name}] status {ds.attrs['status']} {ds.attrs['status_reason']}".rstrip(), file=sys.stderr)
     return ds
+
+
+def _series(series_file: Path, setup, run: dict) -> xr.Dataset:
+    data = read_series(series_file) if series_file.exists() else np.zeros((0, len(SERIES_COLUMNS)))
+    return series_dataset(data, setup.shear_rate, run["pressure_Pa"])
+
+
+def _combined(results: list[LammpsResult]) -> LammpsResult:
+    """One result for the LAMMPS invocations of a chunked run: the last outcome, summed costs."""
+    last = results[-1]
+    if len(results) == 1:
+        return last
+    return dataclasses.replace(
+        last,
+        wall_time=sum(r.wall_time for r in results),
+        loop_time=sum(r.loop_time for r in results),
+        steps=sum(r.steps for r in results),
+        atom_steps=sum(r.atom_steps for r in results),
+    )
 
 
 def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, setup, input_text, started) -> xr.Dataset:

@@ -10,6 +10,7 @@ import math
 from dataclasses import asdict, dataclass
 
 from . import material as mat
+from .config import rolling_stiffness_factor
 from .contact import REFERENCE_PACKING, epsd_as_sds
 
 
@@ -55,6 +56,7 @@ class HssSetup:
     gamma_roll: float  # N s/m
     rolling_stiffness: float  # N m/rad (paper k_r at the reference overlap)
     reference_overlap: float  # m
+    rolling_stiffness_factor: float  # multiplier on the rolling stiffness (knob; 1 = the paper's)
 
     def as_attrs(self) -> dict:
         return {f"derived_{k}": v for k, v in asdict(self).items()}
@@ -74,13 +76,12 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
     chunk = max(100, round(0.02 / strain_per_step))
     runner = config["runner"]
     flow_energy = material.mass * (shear_rate * material.diameter) ** 2
-    contact = config["contact"]
     k_roll = gamma_roll = k_r = 0.0
     overlap = 0.0
     if run["rolling_friction"] > 0 and run["rolling_model"] == "sds":
         sds = epsd_as_sds(
             material, run["rolling_friction"], pressure, run["rolling_damping_eta_r"],
-            contact["rolling_stiffness_factor"],
+            rolling_stiffness_factor(config, run),
         )
         k_roll, gamma_roll, k_r, overlap = sds.k_roll, sds.gamma_roll, sds.rolling_stiffness, sds.overlap
     return HssSetup(
@@ -106,4 +107,5 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
         gamma_roll=gamma_roll,
         rolling_stiffness=k_r,
         reference_overlap=overlap,
+        rolling_stiffness_factor=rolling_stiffness_factor(config, run),
     )

@@ -34,8 +34,12 @@ def _g(x: float) -> str:
     return f"{x:.10g}"
 
 
-def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Path | None = None) -> tuple[str, HssSetup]:
-    """LAMMPS input text of one HSS run (fresh, or resuming the shear from a restart file)."""
+def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Path | None = None,
+                     upto_step: int | None = None) -> tuple[str, HssSetup]:
+    """LAMMPS input text of one HSS run (fresh, or resuming the shear from a restart file).
+
+    ``upto_step``: shear only up to this step (one chunk of a chunked run); default the whole run.
+    """
     s = hss_setup(config, run)
     material = material_of(config, run)
     contact = config["contact"]
@@ -45,7 +49,7 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         rolling_model=run["rolling_model"],
         pressure=pressure,
         eta_r=run["rolling_damping_eta_r"],
-        rolling_stiffness_factor=contact["rolling_stiffness_factor"],
+        rolling_stiffness_factor=s.rolling_stiffness_factor,
         tangential_damping=contact["tangential_damping"],
     )
     frictionless = pair_coeff(material, 0.0, 0.0, **coeff_args)
@@ -78,6 +82,8 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
     # re-capture it right before every run.
     mark_lengths = "\n".join(f"variable        L0{d} equal $(l{d})" for d in "xyz")
     restart_files = f"{workdir / 'restart.shear.a'} {workdir / 'restart.shear.b'}"
+    # a restart at the end of every run command, so that the next chunk continues exactly there
+    final_restart = f"write_restart   {workdir / 'restart.shear.end'}"
     settle_tol = config["runner"]["pressure_settle_tolerance"]
 
     if resume_from is None:
@@ -160,7 +166,8 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
         series_mode=series_mode,
         series_file=workdir / "series.txt",
         restart_cmd=f"restart         {restart_every} {restart_files}",
-        shear_steps=s.shear_steps,
+        shear_steps=s.shear_steps if upto_step is None else min(upto_step, s.shear_steps),
         run_upto=run_upto,
+        final_restart=final_restart,
     )
     return render_template("hss.in", values), s

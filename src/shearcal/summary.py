@@ -36,6 +36,8 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
         row = {"run": attrs["run_name"], "status": attrs["status"], "status_reason": attrs["status_reason"]}
         row.update({k: str(run[k]) for k in RUN_LABELS})
         row.update({k: float(run[k]) for k in RUN_PARAMETERS})
+        # runs made before the knob existed all used the paper's rolling stiffness (factor 1)
+        row["rolling_stiffness_factor"] = float(attrs.get("derived_rolling_stiffness_factor", 1.0))
         for key in ("wall_time_s", "atom_steps", "atom_steps_per_second", "derived_shear_rate",
                     "derived_inertial_number_rp", "derived_timestep", "derived_binary_collision_time"):
             row[key] = float(attrs.get(key, np.nan))
@@ -55,6 +57,8 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
         units, long_name = "1", key
         if key in RUN_PARAMETERS:
             units, long_name = RUN_PARAMETERS[key]
+        elif key == "rolling_stiffness_factor":
+            long_name = "multiplier on the rolling stiffness k_r (1 = the paper's law)"
         elif key.rsplit("_", 1)[0] in SUMMARY_VARIABLES:
             base, stat = key.rsplit("_", 1)
             long_name = f"{SUMMARY_VARIABLES[base]}: steady-state {stat}"
