@@ -4,7 +4,8 @@
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 import sys
 
-from shearcal.config import RUN_NAME_WILDCARD, hss_run_name, resolve_hss_run, study_run_names
+from shearcal.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, recommended_settings, resolve_hss_run,
+                             study_run_names, uses_recommended)
 from shearcal.workflow_support import load_workflow_config, write_resolved_config
 
 # The interpreter running Snakemake (the project venv) runs the rules too.
@@ -41,6 +42,7 @@ rule all:
     input:
         f"{RESULTS}/hss/summary.nc",
         expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=sorted(HSS_RUNS)),
+        recommended_run_figures,
         f"{RESULTS}/benchmark/engines.csv",
         expand(f"{RESULTS}/studies/{{study}}/{{file}}", study=sorted(CFG["studies"]), file=["table.md", "figure.png"]),
         [f"{RESULTS}/convergence/recommended.yaml"] if CFG["convergence"]["knobs"] else [],

@@ -34,6 +34,9 @@ hss:
     # the same two points with LAMMPS's own pair_style granular (EPSD frozen into rolling sds)
     - {engine: native, rolling_model: none, sliding_friction: 0.25, rolling_friction: 0.0}
     - {engine: native, rolling_model: sds, sliding_friction: 0.25, rolling_friction: 0.2}
+    # run length from statistics: chunks of 0.5 strain until SE(mu*) <= 0.0025 (tolerance / 4),
+    # at most the paper's 11 strain
+    - {sliding_friction: 0.25, rolling_friction: 0.0, strain: 11.0, adaptive_sem_target: 0.0025}
 # Studies run on a cheaper base (N = 1000, I = 3e-3, 5 strain) whose error against the
 # N = 4000, I = 1e-3 runs above is itself measured (issue: convergence, speed/accuracy trade).
 studies:
@@ -72,6 +75,12 @@ studies:
       - [{rolling_friction: 0.0}, {rolling_friction: 0.05}, {rolling_friction: 0.10}, {rolling_friction: 0.15}]
       - [{rolling_model: cdt}, {rolling_model: epsd, rolling_damping_eta_r: 0.0},
          {rolling_model: epsd, rolling_damping_eta_r: 0.3}, {rolling_model: epsd2}]
+  calibration_preview:          # (mu, mu_r) points on the recommended settings (rule convergence)
+    settings: recommended
+    compare_with: table7_rolling_models
+    vary:
+      - [{sliding_friction: 0.25}, {sliding_friction: 0.35}]
+      - [{rolling_friction: 0.05}, {rolling_friction: 0.10}]
   stability:
     kind: stability
     base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3}

@@ -75,6 +75,13 @@ properties:
           enum: [table, stability]
           default: table
           description: "table: summary beside the paper; stability: classify ok/drifting/unstable, map figure"
+        settings:
+          type: string
+          enum: [explicit, recommended]
+          default: explicit
+          description: >
+            recommended: the numerics (N, I, E, dt fraction, strain) come from the convergence
+            stage's recommended.yaml, under the study's base and vary; explicit: hss.defaults
         compare_with:
           type: string
           enum: [none, table3_shear_rate, table4_particle_number, table5_youngs_modulus, table7_rolling_models]

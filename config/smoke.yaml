@@ -56,6 +56,12 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
       - [{rolling_friction: 0.0}, {rolling_friction: 0.1}]
       - [{rolling_model: cdt}, {rolling_model: epsd, rolling_damping_eta_r: 0.0},
          {rolling_model: epsd, rolling_damping_eta_r: 0.3}, {rolling_model: epsd2}]
+  calibration_preview:          # a later stage on the convergence stage's recommended settings
+    settings: recommended
+    compare_with: table7_rolling_models
+    vary:
+      - [{sliding_friction: 0.25}]
+      - [{rolling_friction: 0.0}, {rolling_friction: 0.1}]
   stability:                    # deliberately hard cases on a tiny box
     kind: stability
     base: {particles: 200, strain: 1.0, steady_strain_min: 0.3}

@@ -56,7 +56,8 @@ def test_bad_values_name_key_and_range(smoke, path, value, words):
 def test_override_in_run_list_is_checked(smoke):
     bad = copy.deepcopy(smoke)
     bad["hss"]["runs"].append({"sliding_friction": 0.25, "rolling_friction": -1})
-    with pytest.raises(ConfigError, match=r"hss\.runs\.2\.rolling_friction"):
+    index = len(bad["hss"]["runs"]) - 1
+    with pytest.raises(ConfigError, match=rf"hss\.runs\.{index}\.rolling_friction"):
         validate_config(bad)
 
 
@@ -132,3 +133,19 @@ def test_study_is_the_product_of_its_axes(smoke):
     assert len(runs) == 6 and all(r["particles"] == 200 for r in runs)
     assert {(r["sliding_friction"], r["rolling_friction"]) for r in runs} == {
         (m, r) for m in (0.15, 0.45) for r in (0.05, 0.1, 0.15)}
+
+
+def test_study_on_recommended_settings_waits_for_them_then_uses_them():
+    from shearcal.config import RecommendationPending, study_run_names, study_runs
+
+    cfg = load_config(REPO / "config" / "smoke.yaml")
+    assert cfg["studies"]["calibration_preview"]["settings"] == "recommended"
+    with pytest.raises(RecommendationPending):
+        study_runs(cfg, "calibration_preview")
+    assert not any("N777" in n for n in hss_runs_by_name(cfg))  # not listed before the settings exist
+    rec = {"particles": 777, "inertial_number": 0.02, "strain": 1.25}
+    runs = study_runs(cfg, "calibration_preview", rec)
+    assert runs and all(r["particles"] == 777 and r["inertial_number"] == 0.02 and r["strain"] == 1.25 for r in runs)
+    assert {r["rolling_friction"] for r in runs} == {0.0, 0.1}  # the study's own axes still apply
+    names = study_run_names(cfg, "calibration_preview", rec)
+    assert set(names) <= set(hss_runs_by_name(cfg, rec))

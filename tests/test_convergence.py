@@ -89,3 +89,17 @@ def test_window_knob_from_a_synthetic_run(tmp_path):
         assert abs(p.error) < 4 * p.error_se
     assert pts[0].error_se > pts[3].error_se
     assert pts[0].atom_steps == pytest.approx(6e9 * 1.5 / 6.0)
+
+
+def test_law_knob_is_measured_but_never_traded(cfg):
+    """k_roll x0.1 changes mu* by 0.001 at no saving: the recommendation still keeps the law."""
+    knobs = {
+        "inertial_number": knob_points(
+            synthetic_summary("inertial_number", [1e-3, 1e-2], [0.340, 0.342], se=0.0005), "inertial_number", "min"),
+        "rolling_stiffness_factor": knob_points(
+            synthetic_summary("rolling_stiffness_factor", [0.1, 1.0, 10.0], [0.441, 0.440, 0.43], se=0.0005),
+            "rolling_stiffness_factor", 1.0),
+    }
+    assert [p.is_reference for p in knobs["rolling_stiffness_factor"]] == [False, True, False]
+    best = recommend(cfg, knobs, tolerance=0.01)
+    assert best["settings"] == {"inertial_number": 1e-2}

@@ -126,6 +126,25 @@ def test_study_tables_set_ours_beside_the_paper(smoke_tree):
     assert {r["paper_column"] for r in t7} == {"CDT", "EPSD_eta0", "EPSD_eta0.3", "EPSD2"}
 
 
+def test_later_stage_runs_on_the_recommended_settings(smoke_tree):
+    """A study with settings: recommended (calibration_preview) takes N, I, E and strain from
+    the convergence stage's recommended.yaml."""
+    import csv
+    import json
+
+    import yaml
+
+    rec = yaml.safe_load((smoke_tree / "results/smoke/convergence/recommended.yaml").read_text())["settings"]
+    rows = list(csv.DictReader(open(smoke_tree / "results/smoke/studies/calibration_preview/table.csv")))
+    assert {float(r["mu_r"]) for r in rows} == {0.0, 0.1}
+    for r in rows:
+        ds = xr.open_dataset(smoke_tree / "results/smoke/hss" / r["run"] / "run.nc")
+        run = json.loads(ds.attrs["run_parameters"])
+        for key, value in rec.items():
+            assert run[key] == pytest.approx(value), key
+        assert ds.attrs["status"] == "ok"
+
+
 def test_recommended_settings_exist_and_are_cheaper_than_the_paper(smoke_tree):
     import yaml
 

@@ -21,6 +21,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="run.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
+    p.add_argument("--recommended", help="recommended.yaml (runs of studies with settings: recommended)")
     p = sub.add_parser("summary", help="gather run.nc files into summary.nc (and a Markdown table)")
     p.add_argument("--out", required=True)
     p.add_argument("--out-md", help="Markdown table of the runs")
@@ -58,7 +59,10 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "hss":
             from .hss import run_hss
 
-            run_hss(load_config(args.config), args.run, Path(args.out), Path(args.log), args.ranks)
+            from .config import recommended_settings
+
+            run_hss(load_config(args.config), args.run, Path(args.out), Path(args.log), args.ranks,
+                    recommended_settings(args.recommended))
         elif args.command == "summary":
             from .summary import write_summary
 
@@ -91,14 +95,15 @@ def main(argv: list[str] | None = None) -> int:
             title = f"Study {args.study} ({cfg['profile']} profile)"
             if spec["kind"] == "stability":
                 from .config import merge_run
-                from .stability import plot_stability, stability_rows
+                from .stability import largest_stable_fractions, limits_text, plot_stability, stability_rows
                 from .studies import write_rows
 
                 rows = stability_rows([Path(r) for r in args.runs], merge_run(cfg, spec.get("base", {})))
+                footer = (rows[0]["criterion"] + "\n\n" + limits_text(largest_stable_fractions(rows))) if rows else ""
                 write_rows(rows, Path(args.out_csv), Path(args.out_md), title,
                            [("case", "case"), ("class", "class"), ("why", "why"), ("timestep_over_t_bc", "dt/t_bc"),
                             ("timestep_over_rayleigh", "dt/T_R"), ("mu_star", "mu*"), ("run", "run")],
-                           footer=rows[0]["criterion"] if rows else "")
+                           footer=footer)
                 plot_stability(rows, Path(args.out_png))
             else:
                 from .plots import plot_study

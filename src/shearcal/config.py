@@ -96,7 +96,8 @@ def validate_config(config: dict) -> dict:
     for i, _ in enumerate(config["hss"]["runs"]):
         _check_run(resolve_hss_run(config, i), f"hss.runs[{i}]")
     for study in config["studies"]:
-        for run in study_runs(config, study):
+        # a study on the recommended settings is checked on hss.defaults (the settings come later)
+        for run in study_runs(config, study, {} if uses_recommended(config, study) else None):
             _check_run(run, f"studies.{study} (run {hss_run_name(run)})")
     hss_runs_by_name(config)  # duplicate names with different settings are an error
     return config
@@ -194,13 +195,37 @@ def resolve_hss_run(config: dict, index: int) -> dict:
     return merge_run(config, config["hss"]["runs"][index])
 
 
-def study_runs(config: dict, study: str) -> list[dict]:
-    """Runs of ``studies.<study>``: its base overrides, then the cartesian product of its axes."""
+class RecommendationPending(LookupError):
+    """A study with ``settings: recommended`` asked for its runs before recommended.yaml exists."""
+
+
+def uses_recommended(config: dict, study: str) -> bool:
+    return config["studies"][study].get("settings", "explicit") == "recommended"
+
+
+def recommended_settings(path: str | Path | None) -> dict | None:
+    """The ``settings`` of a recommended.yaml (rule convergence), or None if there is none yet."""
+    if path is None or not Path(path).exists():
+        return None
+    return dict(read_yaml(path)["settings"])
+
+
+def study_runs(config: dict, study: str, recommended: dict | None = None) -> list[dict]:
+    """Runs of ``studies.<study>``: its base overrides, then the cartesian product of its axes.
+
+    A study with ``settings: recommended`` starts from ``recommended`` (the settings of
+    recommended.yaml) instead of hss.defaults alone; without them it raises RecommendationPending.
+    """
     spec = config["studies"][study]
+    first: dict = {}
+    if uses_recommended(config, study):
+        if recommended is None:
+            raise RecommendationPending(f"study '{study}' uses the recommended settings: run the convergence stage first")
+        first = recommended
     combos: list[list[dict]] = [[]]
     for axis in spec.get("vary", []):
         combos = [c + [point] for c in combos for point in axis]
-    return [merge_run(config, spec.get("base", {}), *c) for c in combos]
+    return [merge_run(config, first, spec.get("base", {}), *c) for c in combos]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -259,13 +284,16 @@ def parse_hss_run_name(name: str) -> dict:
     }
 
 
-def hss_runs_by_name(config: dict) -> dict[str, dict]:
+def hss_runs_by_name(config: dict, recommended: dict | None = None) -> dict[str, dict]:
     """All HSS runs (hss.runs and every study's) keyed by name; the same name twice must mean
-    the same settings (studies share runs that way)."""
+    the same settings (studies share runs that way). Studies on the recommended settings are
+    included only once those are known (``recommended``)."""
     runs: dict[str, dict] = {}
     sources = [(f"hss.runs[{i}]", resolve_hss_run(config, i)) for i in range(len(config["hss"]["runs"]))]
     for study in config.get("studies", {}):
-        sources += [(f"studies.{study}", r) for r in study_runs(config, study)]
+        if uses_recommended(config, study) and recommended is None:
+            continue
+        sources += [(f"studies.{study}", r) for r in study_runs(config, study, recommended)]
     for where, run in sources:
         name = hss_run_name(run)
         if name in runs and runs[name] != run:
@@ -274,13 +302,13 @@ def hss_runs_by_name(config: dict) -> dict[str, dict]:
     return runs
 
 
-def study_run_names(config: dict, study: str) -> list[str]:
-    return sorted({hss_run_name(r) for r in study_runs(config, study)})
+def study_run_names(config: dict, study: str, recommended: dict | None = None) -> list[str]:
+    return sorted({hss_run_name(r) for r in study_runs(config, study, recommended)})
 
 
-def find_hss_run(config: dict, name: str) -> tuple[str, dict]:
+def find_hss_run(config: dict, name: str, recommended: dict | None = None) -> tuple[str, dict]:
     """(canonical name, run) for ``name``, accepting a non-canonical spelling of a mu_r = 0 run."""
-    runs = hss_runs_by_name(config)
+    runs = hss_runs_by_name(config, recommended)
     if name in runs:
         return name, runs[name]
     parsed = parse_hss_run_name(name)

@@ -16,7 +16,7 @@ import xarray as xr
 import yaml
 
 from . import __version__
-from .config import REPO_ROOT, find_hss_run
+from .config import REPO_ROOT, find_hss_run, recommended_settings
 from .hss_output import SERIES_COLUMNS, read_series, series_dataset, steady_statistics, write_netcdf_atomic, SUMMARY_VARIABLES
 from .hss_setup import hss_setup
 from .lammps_env import lammps_version
@@ -41,14 +41,17 @@ def _latest_restart(workdir: Path) -> Path | None:
     return max(files, key=lambda p: p.stat().st_mtime) if files else None
 
 
-def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -> xr.Dataset:
+def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
+            recommended: dict | None = None) -> xr.Dataset:
     """Simulate HSS run ``name`` of ``config`` and write ``out_nc`` (whatever the outcome).
 
     With ``adaptive_sem_target`` set, the shear proceeds in chunks of ``adaptive_chunk_strain``
     from restart files until :mod:`shearcal.run_length` says stop (``strain`` is the maximum).
     """
-    name, run = find_hss_run(config, name)
     out_nc = Path(out_nc)
+    if recommended is None:  # results/<profile>/hss/<run>/run.nc -> results/<profile>/convergence/
+        recommended = recommended_settings(out_nc.parent.parent.parent / "convergence" / "recommended.yaml")
+    name, run = find_hss_run(config, name, recommended)
     workdir = (out_nc.parent / "work").resolve()
     workdir.mkdir(parents=True, exist_ok=True)
     setup = hss_setup(config, run)
@@ -83,7 +86,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -
             for p in workdir.glob("restart.shear.*"):
                 p.unlink()
             series_file.unlink(missing_ok=True)
-            return run_hss(config, name, out_nc, log_file, ranks)
+            return run_hss(config, name, out_nc, log_file, ranks, recommended)
         results.append(result)
         if not adaptive or result.status != "ok":
             break

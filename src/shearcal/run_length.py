@@ -4,7 +4,7 @@ One rule, used live (``shearcal.hss`` stops a chunked run with it) and in replay
 is measured by applying the same rule to the prefixes of a long fixed-length run):
 
     stop after a chunk when the steady window (MSER-5 start after steady_strain_min) spans at
-    least ``min_window`` strain and the blocked standard error of mu* over it is <= the target;
+    least 0.9 ``min_window`` strain and the blocked standard error of mu* over it is <= the target;
     otherwise shear one more chunk, never beyond the run's ``strain`` (the maximum).
 
 Chunks are planned in nominal strain, gamma_dot x t (what the step count fixes); the steady
@@ -46,7 +46,8 @@ def decide(ds: xr.Dataset, shear_rate: float, steady_strain_min: float, sem_targ
     stats = steady_statistics(ds, steady_strain_min) if true_end > steady_strain_min else {}
     sem = float(stats.get("mu_star_sem", math.nan))
     window = true_end - float(stats.get("steady_start_strain", true_end))
-    if window >= min_window and stats.get("steady_samples", 0) >= 20 and sem <= sem_target:
+    # 0.9: the detected start lies a little after steady_strain_min; that must not cost a chunk
+    if window >= 0.9 * min_window and stats.get("steady_samples", 0) >= 20 and sem <= sem_target:
         return StopDecision(True, strain, sem, window,
                             f"SE(mu*) = {sem:.2g} <= {sem_target:.2g} over {window:.2f} strain")
     if strain >= max_strain - 1e-9:

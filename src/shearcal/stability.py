@@ -71,9 +71,45 @@ def stability_rows(paths, base: dict) -> list[dict]:
                 "timestep_over_t_bc": float(ds.attrs["derived_timestep"]) / float(ds.attrs["derived_binary_collision_time"]),
                 "timestep_over_rayleigh": float(ds.attrs["derived_timestep"]) / float(ds.attrs["derived_rayleigh_time"]),
                 "mu_star": float(ds.attrs.get("steady_mu_star_mean", np.nan)) if ds.attrs["status"] == "ok" else np.nan,
+                "youngs_modulus_Pa": float(run["youngs_modulus_Pa"]), "timestep_rule": run["timestep_rule"],
+                "timestep_fraction": float(run["timestep_fraction"]),
                 "criterion": CRITERION,
             })
     return rows
+
+
+def largest_stable_fractions(rows: list[dict]) -> list[dict]:
+    """Per (E, time-step rule): the largest fraction whose run, and every smaller one's, is ok."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["youngs_modulus_Pa"], r["timestep_rule"]), []).append(r)
+    out = []
+    for (E, rule), rs in sorted(groups.items()):
+        rs = sorted(rs, key=lambda r: r["timestep_fraction"])
+        if len(rs) < 2:
+            continue  # a single case says nothing about a limit
+        stable = None
+        for r in rs:
+            if r["class"] != "ok":
+                break
+            stable = r["timestep_fraction"]
+        first_bad = next((r for r in rs if r["class"] != "ok"), None)
+        out.append({"youngs_modulus_Pa": E, "timestep_rule": rule, "largest_ok_fraction": stable,
+                    "first_failing_fraction": first_bad["timestep_fraction"] if first_bad else None,
+                    "first_failing_class": first_bad["class"] if first_bad else "",
+                    "fractions_tried": [r["timestep_fraction"] for r in rs]})
+    return out
+
+
+def limits_text(limits: list[dict]) -> str:
+    lines = ["Largest stable time step (every fraction up to it ok):", ""]
+    for m in limits:
+        ok = "none tried ok" if m["largest_ok_fraction"] is None else f"{m['largest_ok_fraction']:g}"
+        bad = (f"; {m['first_failing_fraction']:g} is {m['first_failing_class']}"
+               if m["first_failing_fraction"] is not None else "; all tried fractions ok")
+        lines.append(f"- E = {m['youngs_modulus_Pa']:.3g} Pa, dt / {m['timestep_rule']}: {ok}{bad}"
+                     f" (tried {', '.join(f'{f:g}' for f in m['fractions_tried'])})")
+    return "\n".join(lines)
 
 
 def plot_stability(rows: list[dict], out_png) -> None:

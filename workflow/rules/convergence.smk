@@ -1,7 +1,8 @@
 # The speed/accuracy trade: error of mu* per knob against cost, and the cheapest safe settings.
 
 
-rule convergence:
+# a checkpoint: studies with settings: recommended learn their runs from its recommended.yaml
+checkpoint convergence:
     """Trade figure (one panel per knob), knob table and recommended.yaml from the knob studies."""
     input:
         unpack(convergence_inputs),

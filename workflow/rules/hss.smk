@@ -19,14 +19,14 @@ rule hss:
         config_file=RESOLVED_CONFIG,
         # The run's full physics: changing any of it reruns this run only.
         physics=lambda w: json.dumps(
-            {"run": HSS_RUNS[w.run], "material": CFG["material"], "contact": CFG["contact"]}, sort_keys=True
+            {"run": hss_run_of(w.run), "material": CFG["material"], "contact": CFG["contact"]}, sort_keys=True
         ),
         lammps_log=lambda w: f"{LOGS}/hss/{w.run}.lammps.log",
     conda:
         "../envs/shearcal.yaml"
     threads: CFG["runner"]["mpi_ranks"]
     resources:
-        mem_mb=lambda w: 500 + HSS_RUNS[w.run]["particles"] // 4,
+        mem_mb=lambda w: 500 + hss_run_of(w.run)["particles"] // 4,
         runtime=lambda w: 60 * 24,
     shell:
         "{params.python} -m shearcal hss --config {params.config_file} --run {wildcards.run} "
