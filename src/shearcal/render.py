@@ -59,15 +59,22 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
     # clipped at max_rate, written as fix deform "variable" styles. fix deform/pressure of
     # LAMMPS 22Jul2025 stores a strain rate in h_rate, which corrupts ghost velocities under
     # remap v (fixed upstream later): a sheared packing blew up within 250 steps with it.
+    # The pressure, raw rate and clipped rate of each step are held by fix ave/time (1 1 1, in
+    # this order, before fix deform). An equal-style variable is re-parsed at every reference
+    # (and a v_ reference passes through a %.15g string), so the six deform variables would
+    # re-evaluate the rate chain 18 times a step on every rank: ~10% of a plugin run, none of
+    # it parallel. f_ references are cached doubles.
     def control_vars(gain: float, max_rate: float) -> str:
         return "\n".join([
             "fix             pave all ave/time 1 1 1 c_stress[1] c_stress[2] c_stress[3]",
             f"variable        erate_raw equal {_g(gain)}*((f_pave[1]+f_pave[2]+f_pave[3])/(3.0*{_g(pressure)})-1.0)",
-            f"variable        erate_p equal ternary(v_erate_raw>{_g(max_rate)},{_g(max_rate)},"
-            f"ternary(v_erate_raw<-{_g(max_rate)},-{_g(max_rate)},v_erate_raw))",
+            "fix             praw all ave/time 1 1 1 v_erate_raw",
+            f"variable        erate_p equal ternary(f_praw>{_g(max_rate)},{_g(max_rate)},"
+            f"ternary(f_praw<-{_g(max_rate)},-{_g(max_rate)},f_praw))",
+            "fix             prate all ave/time 1 1 1 v_erate_p",
             *[
-                f"variable        dL{d} equal l{d}-v_L0{d}+dt*l{d}*v_erate_p\n"
-                f"variable        rL{d} equal l{d}*v_erate_p"
+                f"variable        dL{d} equal l{d}-v_L0{d}+dt*l{d}*f_prate\n"
+                f"variable        rL{d} equal l{d}*f_prate"
                 for d in "xyz"
             ],
         ])
@@ -118,6 +125,8 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
             mark_lengths,
             f"run             {s.settle_steps}",
             "unfix           press",
+            "unfix           prate",
+            "unfix           praw",
             "unfix           pave",
         ])
         shear_start_block = "\n".join([
