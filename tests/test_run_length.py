@@ -35,21 +35,36 @@ def test_white_noise_stops_where_the_standard_error_reaches_the_target():
     ds = white_noise_run()
     sigma, d_strain, target = 0.02, 0.005, 0.0025
     # uncorrelated samples: SE = sigma / sqrt(n), n = window / d_strain -> window ~ 0.32 strain,
-    # so the rule's floor (one chunk, 0.5 strain, after the earliest steady start 1.0) decides
+    # so the rule's floor decides: 8 blocks of 0.2 strain after the steady start (~1.0), i.e.
+    # the first chunk boundary with >= 1.6 strain of window
     d = run_length.replay(ds, GD, 1.0, target, 0.5, 0.5, 11.0)
-    assert d.stop and d.strain == pytest.approx(1.5, abs=0.01)
+    assert d.stop and d.strain == pytest.approx(3.0, abs=0.01)
     assert d.mu_star_sem <= target
     # a target 4x smaller needs 16x the samples: ~5.1 strain of window -> stops at the first
     # chunk boundary past 1.0 + 5.1 (allowing for the scatter of the blocked SE)
     tight = sigma / math.sqrt(5.0 / d_strain) * 0.999
     d2 = run_length.replay(ds, GD, 1.0, tight, 0.5, 0.5, 11.0)
-    assert 5.0 <= d2.strain <= 7.5 and d2.mu_star_sem <= tight
+    assert 5.5 <= d2.strain <= 8.0 and d2.mu_star_sem <= tight
 
 
 def test_unreachable_target_stops_at_the_maximum():
     ds = white_noise_run(strain_end=3.0)
     d = run_length.replay(ds, GD, 1.0, 1e-6, 0.5, 0.5, 3.0)
     assert d.stop and d.strain == pytest.approx(3.0, abs=0.01) and "maximum strain" in d.reason
+
+
+def test_short_window_cannot_claim_a_small_error():
+    """Correlated mu* (AR(1), correlation strain ~0.1): 0.5 strain of window gives no SE at all
+    rather than the biased-low one of 16 short blocks; the rule keeps shearing."""
+    rng = np.random.default_rng(3)
+    g = np.arange(0.0, 1.5 + 1e-9, 0.005)
+    a = math.exp(-0.005 / 0.1)
+    x = np.zeros(g.size)
+    for i in range(1, g.size):
+        x[i] = a * x[i - 1] + rng.normal(0.0, 0.01)
+    ds = xr.Dataset({"mu_star": ("time", 0.35 + x), "strain": ("time", g)}, coords={"time": ("time", g / GD)})
+    d = run_length.decide(ds, GD, 1.0, 1.0, 0.5, 11.0)  # even a huge target: too short to tell
+    assert not d.stop and math.isnan(d.mu_star_sem)
 
 
 def test_chunks_are_on_a_fixed_grid():

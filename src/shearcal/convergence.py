@@ -16,6 +16,7 @@ import itertools
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import xarray as xr
 
 from .config import merge_run
@@ -72,8 +73,13 @@ def knob_points(summary: xr.Dataset, knob: str, reference: str | float) -> list[
 
 def window_points(run_nc, windows=(0.5, 1.0, 2.0, 3.0)) -> list[KnobPoint]:
     """The averaging-window knob from one long run: mu* over the first w strain of its steady
-    window against the whole window. The setting is the total strain such a run needs."""
-    from .statistics import blocked_standard_error
+    window against the whole window. The setting is the total strain such a run needs.
+
+    The SE of a w-strain mean is the long window's (blocks >= 0.2 strain) scaled by sqrt(W/w):
+    a short window cannot estimate its own SE (its blocks would be shorter than the
+    correlation strain of mu*, see shearcal.statistics).
+    """
+    from .statistics import strain_blocked_standard_error
 
     with xr.open_dataset(run_nc) as ds:
         ds = ds.load()
@@ -83,14 +89,16 @@ def window_points(run_nc, windows=(0.5, 1.0, 2.0, 3.0)) -> list[KnobPoint]:
     steady = ds.where(ds["strain"] >= start, drop=True)
     strain_end = float(steady["strain"].values[-1])
     full_mu = float(steady["mu_star"].mean())
-    full_se = blocked_standard_error(steady["mu_star"].values)
+    g = steady["strain"].values
+    full_se = strain_blocked_standard_error(steady["mu_star"].values, float(np.median(np.diff(g))))
+    full_window = strain_end - start
     cost_per_strain = float(ds.attrs["atom_steps"]) / strain_end
     points = []
     for w in windows:
         if start + w >= strain_end:
             continue
         part = steady.where(steady["strain"] <= start + w, drop=True)["mu_star"].values
-        se = blocked_standard_error(part, min_blocks=8)
+        se = full_se * math.sqrt(full_window / w)
         points.append(KnobPoint("strain", round(start + w, 2), float(part.mean() - full_mu),
                                 float(math.hypot(se, full_se)), cost_per_strain * (start + w), False))
     points.append(KnobPoint("strain", round(strain_end, 2), 0.0, 0.0, cost_per_strain * strain_end, True))
@@ -170,6 +178,32 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png) -> 
     os.replace(tmp, out_png)
 
 
+def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
+    """The adaptive run-length rule replayed on the long run: run_length.csv beside trade.csv."""
+    import csv
+    import json
+    import os
+    from pathlib import Path
+
+    from . import run_length
+
+    with xr.open_dataset(run_nc) as ds:
+        ds = ds.load()
+    if ds.attrs["status"] != "ok":
+        return []
+    run = json.loads(ds.attrs["run_parameters"])
+    tol = config["convergence"]["tolerance_mu_star"]
+    rows = run_length.saving_table(ds, float(ds.attrs["derived_shear_rate"]), run["steady_strain_min"],
+                                   float(run.get("adaptive_chunk_strain", 0.5)), [tol / 2, tol / 4, tol / 8])
+    path = Path(out_csv).with_name("run_length.csv")
+    with open(str(path) + ".tmp", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(str(path) + ".tmp", path)
+    return [{k: (float(v) if isinstance(v, (int, float)) else v) for k, v in r.items()} for r in rows]
+
+
 def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, out_png) -> dict:
     """Knob tables from study summaries, the trade figure and recommended.yaml."""
     import csv
@@ -186,6 +220,8 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
     if "window_run" in summaries:
         knobs["strain"] = window_points(summaries["window_run"])
     best = recommend(config, knobs, spec["tolerance_mu_star"])
+    if "window_run" in summaries:
+        best["adaptive_run_length"] = adaptive_saving(config, summaries["window_run"], out_csv)
     best["tolerance_mu_star"] = spec["tolerance_mu_star"]
     best["paper_atom_steps"] = paper_cost(config)
     best["cheaper_than_paper_factor"] = best["paper_atom_steps"] / best["atom_steps"]

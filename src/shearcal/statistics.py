@@ -45,6 +45,30 @@ def blocked_standard_error(x: np.ndarray, min_blocks: int = 16) -> float:
     return float(best)
 
 
+# mu* decorrelates over ~0.15-0.3 strain in the default runs (blocked SE vs block length, N = 1000
+# and 4000: it levels off at blocks of 0.16-0.31 strain). A standard error from shorter blocks is
+# biased low: at 0.5 strain of window, 16 blocks of 0.03 strain gave half the true SE.
+MIN_BLOCK_STRAIN = 0.2
+MIN_STRAIN_BLOCKS = 8
+
+
+def strain_blocked_standard_error(x: np.ndarray, strain_step: float, min_block_strain: float = MIN_BLOCK_STRAIN,
+                                  min_blocks: int = MIN_STRAIN_BLOCKS) -> float:
+    """Standard error of the mean from blocks of at least ``min_block_strain`` strain (and
+    doubling, the largest over levels with >= ``min_blocks`` blocks); NaN when the series holds
+    fewer than ``min_blocks`` such blocks, i.e. is too short to say."""
+    x = np.asarray(x, dtype=float)
+    size = max(1, int(np.ceil(min_block_strain / strain_step - 1e-9)))
+    best = float("nan")
+    while len(x) // size >= min_blocks:
+        n = len(x) // size
+        means = x[: n * size].reshape(n, size).mean(axis=1)
+        se = float(means.std(ddof=1) / np.sqrt(n))
+        best = se if not np.isfinite(best) else max(best, se)
+        size *= 2
+    return best
+
+
 def steady_window_start(strain: np.ndarray, series: np.ndarray, steady_strain_min: float) -> int:
     """First index of the steady window: MSER-5 on the part after ``steady_strain_min``."""
     candidates = np.nonzero(np.asarray(strain) >= steady_strain_min)[0]

@@ -9,6 +9,7 @@ checkpoint convergence:
     output:
         yaml=f"{RESULTS}/convergence/recommended.yaml",
         csv=f"{RESULTS}/convergence/trade.csv",
+        run_length=f"{RESULTS}/convergence/run_length.csv",
         png=report(f"{RESULTS}/convergence/trade.png", category="Convergence", caption="../report/trade.rst"),
     log:
         f"{LOGS}/convergence/convergence.log",
