@@ -151,8 +151,16 @@ properties:
         exclusiveMinimum: 0
         default: 1.0e3
         description: >
-          instability bound: the run is 'unstable' when the translational kinetic energy per particle
-          exceeds this multiple of m_p (gamma_dot d_p)^2 (the shear-flow scale) during shear [1]
+          instability bound: the run is 'unstable' when the kinetic energy of the velocity
+          fluctuation per particle exceeds this multiple of m_p (gamma_dot d_p)^2 (the shear-flow
+          scale) during shear [1], or the contact-energy floor below, whichever is larger
+      max_kinetic_to_contact_energy:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: >
+          floor of the same bound: this multiple of the elastic energy 2/5 F delta of a mean
+          contact at P [1] (slow flows, where m_p (gamma_dot d_p)^2 is tiny); the larger applies
       max_overlap_fraction:
         type: number
         exclusiveMinimum: 0

@@ -28,7 +28,8 @@ hss:
     timestep_fraction: 0.25
     seed: 4242
   runs:
-    - {sliding_friction: 0.25, rolling_friction: 0.0}
+    # the first run is also the averaging-window knob's long run: >= 1.6 strain of steady window
+    - {sliding_friction: 0.25, rolling_friction: 0.0, strain: 2.5}
     - {sliding_friction: 0.25, rolling_friction: 0.2}
     # run length from statistics: chunks of 0.5 strain until SE(mu*) <= 0.01 (max 4 strain)
     - {sliding_friction: 0.25, rolling_friction: 0.0, strain: 4.0, adaptive_sem_target: 0.01}

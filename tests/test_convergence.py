@@ -103,3 +103,12 @@ def test_law_knob_is_measured_but_never_traded(cfg):
     assert [p.is_reference for p in knobs["rolling_stiffness_factor"]] == [False, True, False]
     best = recommend(cfg, knobs, tolerance=0.01)
     assert best["settings"] == {"inertial_number": 1e-2}
+
+
+def test_unknown_error_never_meets_the_tolerance(cfg):
+    """A knob point whose standard error is NaN (run too short to tell) is not recommended."""
+    knobs = {"inertial_number": knob_points(
+        synthetic_summary("inertial_number", [1e-3, 1e-2], [0.340, 0.341], se=float("nan")),
+        "inertial_number", "min")}
+    best = recommend(cfg, knobs, tolerance=0.01)
+    assert best["settings"] == {"inertial_number": 1e-3}  # only the reference (SE 0 by definition)

@@ -553,3 +553,42 @@ comm_modify vel yes
     run_lmp(tmp_path, s2, name="in.r2")
     dpos, dvel, dome = _compare_states(read_dump(tmp_path / "A.txt"), read_dump(tmp_path / "B.txt"))
     assert dpos < 1e-12 and dvel < 1e-10 and dome < 1e-10, (dpos, dvel, dome)
+
+
+def test_pair_local_contact_data_reproduce_the_virial_pressure(tmp_path, plugin_so, packing_data):
+    """Per-contact output (compute pair/local through single()): normal force p1, tangential
+    force magnitude p2, rolling torque p3, overlap p4, with the branch vector. With F_t normal
+    to the branch vector, Tr(sigma) V = sum over contacts of |l| F_n, the trace of the virial
+    that compute pressure gets from the force loop: the two must agree to round-off."""
+    # No dashpots (e = 1, no tangential damping, eta_r = 0): single() sees the end-of-step
+    # velocities, the force loop the half-step ones, so only the elastic law is comparable to
+    # round-off; and the limits below then hold exactly, contact by contact.
+    script = shear_script(packing_data, f"pair_style granular/paper tangential_damping no\n"
+                          f"pair_coeff * * {E_MOD} {NU} 1.0 0.5 0.1 0.0 epsd", 600, "state.txt", plugin_so)
+    script += f"""
+compute pl all pair/local dist dx dy dz p1 p2 p3 p4
+compute prs all pressure NULL virial
+variable ptr equal c_prs[1]+c_prs[2]+c_prs[3]
+dump dl all local 1 contacts.txt c_pl[1] c_pl[2] c_pl[3] c_pl[4] c_pl[5] c_pl[6] c_pl[7] c_pl[8]
+dump_modify dl format float %.17g
+fix out all print 1 "$(v_ptr:%.17g) $(vol:%.17g)" file p.txt screen no
+run 1
+"""
+    run_lmp(tmp_path, script)
+    # the last dump (the step after setup: its histories were updated by that step's force loop)
+    lines = (tmp_path / "contacts.txt").read_text().splitlines()
+    last = max(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ENTRIES"))
+    c = np.array([[float(v) for v in ln.split()] for ln in lines[last + 1:]])
+    ptr, vol = np.loadtxt(tmp_path / "p.txt", ndmin=2)[-1]
+    touching = c[:, 7] > 0  # overlap p4 > 0 (pair/local also lists near, non-touching pairs)
+    assert touching.sum() > 30
+    dist, branch, fn, ft, mr = c[:, 0], c[:, 1:4], c[:, 4], c[:, 5], c[:, 6]
+    assert np.allclose(np.linalg.norm(branch, axis=1), dist, rtol=1e-12)
+    assert np.all(fn[~touching] == 0) and np.all(ft[~touching] == 0)
+    # the Coulomb and rolling limits hold contact by contact (mu 0.5; mu_r 0.1, r* <= d/4)
+    fcrit = np.maximum(fn[touching], 0.0)
+    assert np.all(ft[touching] <= 0.5 * fcrit * (1 + 1e-9))
+    assert np.all(mr[touching] <= 0.1 * (DIAM / 4) * fcrit * (1 + 1e-9))
+    assert (ft[touching] >= 0.5 * fcrit * (1 - 1e-9)).any()  # some contacts do slide
+    trace = np.sum(dist * fn) / vol
+    assert trace == pytest.approx(ptr, rel=1e-9)

@@ -24,7 +24,7 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     cfg_path = REPO / "config" / "smoke.yaml"
     cfg = load_config(cfg_path)
-    name = hss_run_name(resolve_hss_run(cfg, 0))  # hss.runs[0]: mu_r = 0, strain 1.5
+    name = hss_run_name(resolve_hss_run(cfg, 0))  # hss.runs[0]: mu_r = 0, strain 2.5
     out = Path(name) / "run.nc"
     cmd = [sys.executable, "-m", "shearcal", "hss", "--config", str(cfg_path), "--run", name,
            "--out", str(out), "--log", str(tmp_path / "log.lammps")]

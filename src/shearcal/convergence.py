@@ -42,6 +42,11 @@ class KnobPoint:
     error_se: float  # combined standard error
     atom_steps: float  # measured cost of this study run
     is_reference: bool
+    # the same for the packing: solid fraction phi and coordination number C (NaN if unknown)
+    phi_error: float = math.nan
+    phi_error_se: float = math.nan
+    C_error: float = math.nan
+    C_error_se: float = math.nan
 
     @property
     def bound(self) -> float:
@@ -62,12 +67,20 @@ def knob_points(summary: xr.Dataset, knob: str, reference: str | float) -> list[
     else:
         ref = min(settings, key=lambda s: abs(s - float(reference)))
     i_ref = settings.index(ref)
-    mu, se = ok["mu_star_mean"].values, ok["mu_star_sem"].values
     cost = ok["atom_steps"].values
+
+    def err(var: str, i: int) -> tuple[float, float]:
+        if f"{var}_mean" not in ok:
+            return math.nan, math.nan
+        m, e = ok[f"{var}_mean"].values, ok[f"{var}_sem"].values
+        return float(m[i] - m[i_ref]), 0.0 if i == i_ref else float(math.hypot(e[i], e[i_ref]))
+
     points = []
     for i, s in enumerate(settings):
-        err_se = 0.0 if i == i_ref else math.hypot(se[i], se[i_ref])
-        points.append(KnobPoint(knob, s, float(mu[i] - mu[i_ref]), float(err_se), float(cost[i]), i == i_ref))
+        mu_err, mu_se = err("mu_star", i)
+        phi = err("solid_fraction", i)
+        coord = err("coordination", i)
+        points.append(KnobPoint(knob, s, mu_err, mu_se, float(cost[i]), i == i_ref, *phi, *coord))
     return sorted(points, key=lambda p: p.setting)
 
 
@@ -92,6 +105,8 @@ def window_points(run_nc, windows=(0.5, 1.0, 2.0, 3.0)) -> list[KnobPoint]:
     g = steady["strain"].values
     full_se = strain_blocked_standard_error(steady["mu_star"].values, float(np.median(np.diff(g))))
     full_window = strain_end - start
+    if not math.isfinite(full_se):
+        return []  # too short a run to know its own error: no window knob
     cost_per_strain = float(ds.attrs["atom_steps"]) / strain_end
     points = []
     for w in windows:
@@ -118,7 +133,7 @@ def recommend(config: dict, knobs: dict[str, list[KnobPoint]], tolerance: float)
     best = None
     for combo in itertools.product(*(knobs[n] for n in names)):
         predicted = sum(p.bound for p in combo)
-        if predicted > tolerance:
+        if not math.isfinite(predicted) or predicted > tolerance:  # an unknown error is not a small one
             continue
         settings = {p.knob: (int(p.setting) if p.knob == "particles" else p.setting) for p in combo}
         cost = shear_cost(config, settings)
@@ -157,20 +172,27 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png) -> 
     import matplotlib.pyplot as plt
 
     names = sorted(knobs)
-    fig, axes = plt.subplots(1, max(1, len(names)), figsize=(3.2 * max(1, len(names)), 3.2),
-                             constrained_layout=True, sharey=True, squeeze=False)
-    for ax, name in zip(axes[0], names):
+    rows = [("error", "error_se", r"$\mu^* - \mu^*_{ref}$ [1]"), ("phi_error", "phi_error_se", r"$\phi - \phi_{ref}$ [1]"),
+            ("C_error", "C_error_se", r"$C - C_{ref}$ [1]")]
+    fig, axes = plt.subplots(len(rows), max(1, len(names)), figsize=(3.2 * max(1, len(names)), 2.6 * len(rows)),
+                             constrained_layout=True, sharey="row", sharex="col", squeeze=False)
+    for col, name in enumerate(names):
         pts = knobs[name]
-        ax.axhspan(-tolerance, tolerance, color="tab:green", alpha=0.15, lw=0)
-        ax.errorbar([p.atom_steps for p in pts], [p.error for p in pts], yerr=[p.error_se for p in pts],
-                    marker="o", capsize=3, lw=1)
-        for p in pts:
-            ax.annotate(f"{p.setting:.3g}", (p.atom_steps, p.error), fontsize=7, xytext=(3, 3),
-                        textcoords="offset points")
-        ax.set_xscale("log")
-        ax.set_xlabel("cost [atom-steps of shear]")
-        ax.set_title(name, fontsize=9)
-    axes[0][0].set_ylabel(r"$\mu^* - \mu^*_{reference}$ [1]")
+        for row, (val, se, label) in enumerate(rows):
+            ax = axes[row][col]
+            if row == 0:
+                ax.axhspan(-tolerance, tolerance, color="tab:green", alpha=0.15, lw=0)
+                ax.set_title(name + (" (law; not traded)" if name in LAW_KNOBS else ""), fontsize=9)
+            ys = [getattr(p, val) for p in pts]
+            ax.errorbar([p.atom_steps for p in pts], ys, yerr=[getattr(p, se) for p in pts], marker="o", capsize=3, lw=1)
+            ax.axhline(0.0, color="0.6", lw=0.6)
+            for p, y in zip(pts, ys):
+                ax.annotate(f"{p.setting:.3g}", (p.atom_steps, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            ax.set_xscale("log")
+            if row == len(rows) - 1:
+                ax.set_xlabel("cost [atom-steps of shear]")
+            if col == 0:
+                ax.set_ylabel(label)
     out_png = Path(out_png)
     tmp = out_png.with_name(f".{out_png.stem}.tmp.png")
     fig.savefig(tmp, dpi=150)
@@ -196,6 +218,7 @@ def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
     rows = run_length.saving_table(ds, float(ds.attrs["derived_shear_rate"]), run["steady_strain_min"],
                                    float(run.get("adaptive_chunk_strain", 0.5)), [tol / 2, tol / 4, tol / 8])
     path = Path(out_csv).with_name("run_length.csv")
+    path.parent.mkdir(parents=True, exist_ok=True)
     with open(str(path) + ".tmp", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
@@ -230,10 +253,12 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
     out_csv.parent.mkdir(parents=True, exist_ok=True)
     with open(str(out_csv) + ".tmp", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["knob", "setting", "mu_star_error", "error_se", "atom_steps", "is_reference"])
+        w.writerow(["knob", "setting", "mu_star_error", "error_se", "phi_error", "phi_error_se", "C_error",
+                    "C_error_se", "atom_steps", "is_reference"])
         for pts in knobs.values():
             for p in pts:
-                w.writerow([p.knob, p.setting, p.error, p.error_se, p.atom_steps, p.is_reference])
+                w.writerow([p.knob, p.setting, p.error, p.error_se, p.phi_error, p.phi_error_se, p.C_error,
+                            p.C_error_se, p.atom_steps, p.is_reference])
     os.replace(str(out_csv) + ".tmp", out_csv)
     plot_trade(knobs, spec["tolerance_mu_star"], out_png)
     text = yaml.safe_dump(best, sort_keys=False)

@@ -76,6 +76,13 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
     chunk = max(100, round(0.02 / strain_per_step))
     runner = config["runner"]
     flow_energy = material.mass * (shear_rate * material.diameter) ** 2
+    force = mat.mean_contact_force(
+        pressure, REFERENCE_PACKING["solid_fraction"], REFERENCE_PACKING["coordination"], material.diameter
+    )
+    # elastic energy scale of a mean contact at P (Hertz: 2/5 F delta); in slow flows the
+    # velocity fluctuations are set by rearrangements, not by gamma_dot d_p, and only a KE
+    # that rivals the stored contact energy is a blow-up
+    contact_energy = 0.4 * force * mat.hertz_overlap(material.E_eff, material.r_eff, force)
     k_roll = gamma_roll = k_r = 0.0
     overlap = 0.0
     if run["rolling_friction"] > 0 and run["rolling_model"] == "sds":
@@ -98,10 +105,9 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
         compression_max_chunks=250,
         settle_steps=chunk,
         particle_mass=material.mass,
-        mean_contact_force=mat.mean_contact_force(
-            pressure, REFERENCE_PACKING["solid_fraction"], REFERENCE_PACKING["coordination"], material.diameter
-        ),
-        kinetic_energy_bound=runner["max_kinetic_to_elastic"] * flow_energy * run["particles"],
+        mean_contact_force=force,
+        kinetic_energy_bound=run["particles"] * max(runner["max_kinetic_to_elastic"] * flow_energy,
+                                                    runner["max_kinetic_to_contact_energy"] * contact_energy),
         overlap_bound=runner["max_overlap_fraction"] * material.diameter,
         k_roll=k_roll,
         gamma_roll=gamma_roll,
