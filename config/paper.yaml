@@ -36,3 +36,27 @@ hss:
 runner:
   mpi_ranks: 28
   progress_every_s: 600
+# The paper's own convergence studies (Tables 3-5) at its settings: cluster scale (each run is
+# ~1e11-1e12 atom-steps). Inertial numbers with d_p (eq 27 as written): the paper's Table 3 I
+# values use r_p and are sqrt(2) larger.
+studies:
+  table3_shear_rate:            # gamma_dot = 0.00252, 0.0126, 0.0252 1/s
+    compare_with: table3_shear_rate
+    base: {particles: 6000, youngs_modulus_Pa: 2.5e7}
+    vary:
+      - [{inertial_number: 6.446958e-7}, {inertial_number: 3.223479e-6}, {inertial_number: 6.446958e-6}]
+  table4_particle_number:
+    compare_with: table4_particle_number
+    base: {youngs_modulus_Pa: 2.5e7}
+    vary:
+      - [{particles: 2000}, {particles: 4000}, {particles: 6000}]
+  table5_youngs_modulus:
+    compare_with: table5_youngs_modulus
+    vary:
+      - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
+convergence:
+  tolerance_mu_star: 0.01
+  knobs:
+    inertial_number: {study: table3_shear_rate, reference: min}
+    particles: {study: table4_particle_number, reference: max}
+    youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}

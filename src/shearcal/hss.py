@@ -123,6 +123,7 @@ def _combined(results: list[LammpsResult]) -> LammpsResult:
         loop_time=sum(r.loop_time for r in results),
         steps=sum(r.steps for r in results),
         atom_steps=sum(r.atom_steps for r in results),
+        cpu_time=sum(r.cpu_time for r in results),
     )
 
 
@@ -151,6 +152,8 @@ def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, se
         "lammps_steps": result.steps,
         "atom_steps": result.atom_steps,
         "atom_steps_per_second": result.atom_steps_per_second,
+        "cpu_time_s": result.cpu_time,
+        "atom_steps_per_cpu_second": result.atom_steps_per_cpu_second,
         "mpi_ranks": result.ranks,
         "statistics_se_method": st.SE_METHOD,
         "statistics_steady_method": st.STEADY_METHOD,

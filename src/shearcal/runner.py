@@ -8,6 +8,7 @@ caller records it in run.nc with that status; it never becomes a number in a sum
 from __future__ import annotations
 
 import re
+import resource
 import subprocess
 import sys
 import time
@@ -34,6 +35,11 @@ class LammpsResult:
     last_loop_time: float = float("nan")  # s, the last run command (the shear stage)
     last_loop_atom_steps: float = 0.0
     pair_fraction: float = float("nan")
+    cpu_time: float = float("nan")  # s, user + system of mpirun and its ranks
+
+    @property
+    def atom_steps_per_cpu_second(self) -> float:
+        return self.atom_steps / self.cpu_time if self.cpu_time > 0 else float("nan")
 
     @property
     def atom_steps_per_second(self) -> float:
@@ -86,6 +92,8 @@ def run_lammps(
     env = lammps_environment()
     env["OMP_NUM_THREADS"] = str(omp_threads)
     start = time.monotonic()
+    # children's rusage includes the MPI ranks once mpirun has reaped them and we have reaped it
+    cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
     last_report = start
     lines: list[str] = []
     proc = subprocess.Popen(
@@ -115,6 +123,8 @@ def run_lammps(
                 last_report = now
     returncode = proc.wait()
     wall = time.monotonic() - start
+    cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
     text = "\n".join(lines)
     status, reason = classify(returncode, text)
     loop_time = steps = atom_steps = 0.0
@@ -129,7 +139,7 @@ def run_lammps(
         steps=int(steps), atom_steps=atom_steps, ranks=ranks, output_tail=lines[-40:],
         last_loop_time=float(last.group(1)) if last else float("nan"),
         last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
-        pair_fraction=_last_pair_fraction(text),
+        pair_fraction=_last_pair_fraction(text), cpu_time=cpu,
     )
 
 

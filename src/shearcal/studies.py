@@ -84,7 +84,9 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
             "mu_star": row["mu_star_mean"], "mu_star_sem": row["mu_star_sem"], "mu_star_pm": row["mu_star_std"],
             "phi": row["solid_fraction_mean"], "phi_sem": row["solid_fraction_sem"],
             "C": row["coordination_mean"], "C_sem": row["coordination_sem"],
-            "wall_s": row["wall_time_s"], "atom_steps": row["atom_steps"], "atom_steps_per_s": row["atom_steps_per_second"],
+            "wall_s": row["wall_time_s"], "cpu_s": row.get("cpu_time_s", float("nan")), "atom_steps": row["atom_steps"],
+            "atom_steps_per_s": row["atom_steps_per_second"],
+            "atom_steps_per_cpu_s": row.get("atom_steps_per_cpu_second", float("nan")),
         }
         matches = _match(row, compare_with, paper) or [("", {})]
         for label, entry in matches:
@@ -109,8 +111,9 @@ MARKDOWN_COLUMNS = [
     ("run", "run"), ("status", "status"), ("paper_column", "paper column"), ("I_dp", "I (d_p)"),
     ("N", "N"), ("E_Pa", "E [Pa]"), ("mu_star", "mu*"), ("mu_star_sem", "SE"), ("paper_mu_star", "paper mu*"),
     ("paper_mu_star_pm", "paper +-"), ("z_mu_star", "z"), ("phi", "phi"), ("paper_phi", "paper phi"),
-    ("C", "C"), ("paper_C", "paper C"), ("t_bc_s", "t_bc [s]"), ("wall_s", "wall [s]"),
-    ("atom_steps_per_s", "atom-steps/s"),
+    ("C", "C"), ("paper_C", "paper C"), ("t_bc_s", "t_bc [s]"), ("wall_s", "wall [s]"), ("cpu_s", "CPU [s]"),
+    ("atom_steps", "atom-steps"), ("atom_steps_per_s", "atom-steps/s (loop)"),
+    ("atom_steps_per_cpu_s", "atom-steps/CPU-s"),
 ]
 
 

@@ -27,6 +27,20 @@ RUN_PARAMETERS = {
 }
 
 
+def _benchmark_cpu_seconds(run_nc: Path) -> float:
+    """CPU seconds from the Snakemake benchmark file of a run made before run.nc recorded them:
+    results/<profile>/hss/<run>/run.nc -> benchmarks/<profile>/hss/<run>.tsv (NaN if absent)."""
+    run_nc = Path(run_nc).resolve()
+    try:
+        profile_dir = run_nc.parents[2]  # results/<profile>
+        tsv = profile_dir.parent.parent / "benchmarks" / profile_dir.name / "hss" / f"{run_nc.parent.name}.tsv"
+        lines = tsv.read_text().splitlines()
+        header, values = lines[0].split("\t"), lines[-1].split("\t")
+        return float(values[header.index("cpu_time")])
+    except (IndexError, OSError, ValueError):
+        return float("nan")
+
+
 def summarize_runs(paths: list[Path]) -> xr.Dataset:
     rows = []
     for p in paths:
@@ -38,13 +52,17 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
         row.update({k: float(run[k]) for k in RUN_PARAMETERS})
         # runs made before the knob existed all used the paper's rolling stiffness (factor 1)
         row["rolling_stiffness_factor"] = float(attrs.get("derived_rolling_stiffness_factor", 1.0))
-        for key in ("wall_time_s", "atom_steps", "atom_steps_per_second", "derived_shear_rate",
+        for key in ("wall_time_s", "cpu_time_s", "atom_steps", "atom_steps_per_second", "atom_steps_per_cpu_second",
+                    "derived_shear_rate",
                     "derived_inertial_number_rp", "derived_timestep", "derived_binary_collision_time"):
             row[key] = float(attrs.get(key, np.nan))
         for v in SUMMARY_VARIABLES:
             for stat in ("mean", "sem", "std"):
                 k = f"steady_{v}_{stat}"
                 row[f"{v}_{stat}"] = float(attrs[k]) if attrs["status"] == "ok" and k in attrs else np.nan
+        if not np.isfinite(row["cpu_time_s"]):
+            row["cpu_time_s"] = _benchmark_cpu_seconds(Path(p))
+            row["atom_steps_per_cpu_second"] = row["atom_steps"] / row["cpu_time_s"]
         row["steady_start_strain"] = float(attrs.get("steady_start_strain", np.nan)) if attrs["status"] == "ok" else np.nan
         rows.append(row)
     names = [r["run"] for r in rows]
@@ -66,7 +84,7 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
             units = "s"
         elif key == "derived_shear_rate":
             units = "1/s"
-        elif key == "atom_steps_per_second":
+        elif key in ("atom_steps_per_second", "atom_steps_per_cpu_second"):
             units = "1/s"
         attrs = {"long_name": long_name} if dtype is object else {"units": units, "long_name": long_name}
         data_vars[key] = ("run", np.array(values, dtype=dtype), attrs)
