@@ -26,7 +26,9 @@ DEFAULT_CASES = [
     ("plugin", "none", 1, 1),
     ("plugin", "none", 2, 1),
     ("native", "sds", 1, 1),
+    ("native", "sds", 2, 1),
     ("plugin", "epsd", 1, 1),
+    ("plugin", "epsd", 2, 1),
 ]
 
 

@@ -73,18 +73,26 @@ def stability_rows(paths, base: dict) -> list[dict]:
                 "mu_star": float(ds.attrs.get("steady_mu_star_mean", np.nan)) if ds.attrs["status"] == "ok" else np.nan,
                 "youngs_modulus_Pa": float(run["youngs_modulus_Pa"]), "timestep_rule": run["timestep_rule"],
                 "timestep_fraction": float(run["timestep_fraction"]),
+                # runs that differ only in the time-step fraction form one series for the limit
+                "series": json.dumps({k: v for k, v in run.items() if k not in ("timestep_fraction", "numerics_tag")},
+                                     sort_keys=True),
+                "others": changed_settings({**run, "timestep_fraction": base.get("timestep_fraction"),
+                                            "timestep_rule": base.get("timestep_rule")}, base),
                 "criterion": CRITERION,
             })
     return rows
 
 
 def largest_stable_fractions(rows: list[dict]) -> list[dict]:
-    """Per (E, time-step rule): the largest fraction whose run, and every smaller one's, is ok."""
-    groups: dict[tuple, list[dict]] = {}
+    """Per series of runs that differ only in the time-step fraction (one E, one rule, the
+    rest alike): the largest fraction whose run, and every smaller one's, is ok."""
+    groups: dict[str, list[dict]] = {}
     for r in rows:
-        groups.setdefault((r["youngs_modulus_Pa"], r["timestep_rule"]), []).append(r)
+        key = r.get("series", json.dumps([r["youngs_modulus_Pa"], r["timestep_rule"]]))
+        groups.setdefault(key, []).append(r)
     out = []
-    for (E, rule), rs in sorted(groups.items()):
+    for rs in sorted(groups.values(), key=lambda g: (g[0]["timestep_rule"], g[0]["youngs_modulus_Pa"])):
+        E, rule = rs[0]["youngs_modulus_Pa"], rs[0]["timestep_rule"]
         rs = sorted(rs, key=lambda r: r["timestep_fraction"])
         if len(rs) < 2:
             continue  # a single case says nothing about a limit
@@ -95,6 +103,7 @@ def largest_stable_fractions(rows: list[dict]) -> list[dict]:
             stable = r["timestep_fraction"]
         first_bad = next((r for r in rs if r["class"] != "ok"), None)
         out.append({"youngs_modulus_Pa": E, "timestep_rule": rule, "largest_ok_fraction": stable,
+                    "others": rs[0].get("others", ""),
                     "first_failing_fraction": first_bad["timestep_fraction"] if first_bad else None,
                     "first_failing_class": first_bad["class"] if first_bad else "",
                     "fractions_tried": [r["timestep_fraction"] for r in rs]})
@@ -107,7 +116,8 @@ def limits_text(limits: list[dict]) -> str:
         ok = "none tried ok" if m["largest_ok_fraction"] is None else f"{m['largest_ok_fraction']:g}"
         bad = (f"; {m['first_failing_fraction']:g} is {m['first_failing_class']}"
                if m["first_failing_fraction"] is not None else "; all tried fractions ok")
-        lines.append(f"- E = {m['youngs_modulus_Pa']:.3g} Pa, dt / {m['timestep_rule']}: {ok}{bad}"
+        other = "" if m.get("others", "base") in ("", "base") or m["others"].startswith("youngs") else f" [{m['others']}]"
+        lines.append(f"- E = {m['youngs_modulus_Pa']:.3g} Pa{other}, dt / {m['timestep_rule']}: {ok}{bad}"
                      f" (tried {', '.join(f'{f:g}' for f in m['fractions_tried'])})")
     return "\n".join(lines)
 
