@@ -42,10 +42,33 @@ def _close(a: float, b: float, rel: float = 0.02) -> bool:
     return abs(a - b) <= rel * abs(b)
 
 
+# The paper's Tables 3 and 4 were run at E = 0.025 GPa. phi and C depend on E (Table 5), mu*
+# hardly does, so a run at another E is set beside the paper's mu* only.
+PAPER_CONDITIONS = {"table3_shear_rate": {"youngs_modulus_Pa": 2.5e7}, "table4_particle_number": {"youngs_modulus_Pa": 2.5e7}}
+
+
+def _packing_comparable(row: dict, compare_with: str) -> bool:
+    return all(_close(row[k], v, 1e-6) for k, v in PAPER_CONDITIONS.get(compare_with, {}).items())
+
+
+def _plateau(entries: list[dict]) -> dict:
+    """Mean of the paper's rows (its quasi-static plateau), with the mean of their +-."""
+    out = {}
+    for q in ("mu_star", "phi", "C"):
+        vals = [e[q] for e in entries if q in e]
+        if vals:
+            out[q] = sum(vals) / len(vals)
+            out[f"{q}_pm"] = sum(e[f"{q}_pm"] for e in entries if q in e) / len(vals)
+    return out
+
+
 def _match(row: dict, compare_with: str, paper: dict) -> list[tuple[str, dict]]:
     """Paper entries this run corresponds to: (label, entry) pairs."""
     if compare_with == "table3_shear_rate":
-        return [("", e) for e in paper[compare_with] if _close(row["derived_shear_rate"], e["gamma_dot"])]
+        same = [("", e) for e in paper[compare_with] if _close(row["derived_shear_rate"], e["gamma_dot"])]
+        # all three of the paper's rates are quasi-static (I <= 9e-6): other rates are set
+        # beside that plateau, so that z measures the departure from it
+        return same or [("quasi-static plateau", _plateau(paper[compare_with]))]
     if compare_with == "table4_particle_number":
         return [("", e) for e in paper[compare_with] if int(row["particles"]) == e["N"]]
     if compare_with == "table5_youngs_modulus":
@@ -89,8 +112,11 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
             "atom_steps_per_cpu_s": row.get("atom_steps_per_cpu_second", float("nan")),
         }
         matches = _match(row, compare_with, paper) or [("", {})]
+        comparable = _packing_comparable(row, compare_with)
         for label, entry in matches:
             r = dict(base, paper_column=label)
+            if not comparable:
+                entry = {k: v for k, v in entry.items() if not k.startswith(("phi", "C"))}
             for q in ("mu_star", "phi", "C"):
                 p, pm = entry.get(q, float("nan")), entry.get(f"{q}_pm", float("nan"))
                 r[f"paper_{q}"], r[f"paper_{q}_pm"] = p, pm
@@ -139,4 +165,7 @@ def write_rows(rows: list[dict], csv_path: Path, md_path: Path, title: str, colu
 
 def write_table(rows: list[dict], csv_path: Path, md_path: Path, title: str) -> None:
     write_rows(rows, csv_path, md_path, title, MARKDOWN_COLUMNS,
-               footer="z = (ours - paper) / sqrt(SE^2 + paper+-^2). Runs not `ok` carry no numbers.")
+               footer="z = (ours - paper) / sqrt(SE^2 + paper+-^2). Runs not `ok` carry no numbers. "
+                      "mu* = tau_xz / P (eq 28, P = Tr(sigma)/3); SE = blocked standard error; "
+                      "the paper's phi and C are shown only where its E applies (Tables 3-4: 0.025 GPa); "
+                      "'quasi-static plateau' = the mean of the paper's Table 3 rows (all at I <= 9e-6).")
