@@ -73,7 +73,7 @@ def test_adaptive_run_stops_on_standard_error(tmp_path, monkeypatch):
     target = run["adaptive_sem_target"]
     stopped_early = strain_end < run["strain"] - 1e-6
     if stopped_early:
-        assert float(ds.attrs["steady_mu_star_sem"]) <= target
+        assert float(ds.attrs["adaptive_stop_mu_star_sem"]) <= target
     else:
         assert "maximum strain" in ds.attrs["adaptive_stop_reason"]
     # the same rule on the finished series stops at the same place

@@ -102,6 +102,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
     if decision is not None:
         ds.attrs["adaptive_stop_reason"] = decision.reason
         ds.attrs["adaptive_chunks"] = len(results)
+        ds.attrs["adaptive_stop_mu_star_sem"] = decision.mu_star_sem  # blocks >= 0.2 strain (run_length)
     write_netcdf_atomic(ds, out_nc)
     print(f"[{name}] status {ds.attrs['status']} {ds.attrs['status_reason']}".rstrip(), file=sys.stderr)
     return ds
