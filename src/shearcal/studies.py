@@ -122,7 +122,9 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
                 r[f"paper_{q}"], r[f"paper_{q}_pm"] = p, pm
                 r[f"z_{q}"] = _z(r[q], r[f"{q}_sem"], p, pm if math.isfinite(pm) else 0.0)
             table.append(r)
-    return table
+    # in the order of the settings (the varied one reads top to bottom), not of run names
+    return sorted(table, key=lambda r: (r["engine"], r["E_Pa"], r["N"], r["I_dp"], r["dt_s"], r["mu"], r["mu_r"],
+                                        r["rolling_model"], r["eta_r"], r["paper_column"]))
 
 
 def _fmt(v) -> str:
