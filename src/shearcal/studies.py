@@ -44,6 +44,7 @@ def _close(a: float, b: float, rel: float = 0.02) -> bool:
 
 # The paper's Tables 3 and 4 were run at E = 0.025 GPa. phi and C depend on E (Table 5), mu*
 # hardly does, so a run at another E is set beside the paper's mu* only.
+PAPER_SHEAR_RATE = 0.0252  # 1/s, the paper's Tables 4-5 (section 5.1)
 PAPER_CONDITIONS = {"table3_shear_rate": {"youngs_modulus_Pa": 2.5e7}, "table4_particle_number": {"youngs_modulus_Pa": 2.5e7}}
 
 
@@ -105,6 +106,7 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
             "I_rp": row["derived_inertial_number_rp"], "gamma_dot_1_per_s": row["derived_shear_rate"],
             "t_bc_s": t_bc, "dt_s": row["derived_timestep"],
             "mu_star": row["mu_star_mean"], "mu_star_sem": row["mu_star_sem"], "mu_star_pm": row["mu_star_std"],
+            "mu_star_zz": row.get("mu_star_zz_mean", float("nan")), "mu_star_zz_sem": row.get("mu_star_zz_sem", float("nan")),
             "phi": row["solid_fraction_mean"], "phi_sem": row["solid_fraction_sem"],
             "C": row["coordination_mean"], "C_sem": row["coordination_sem"],
             "wall_s": row["wall_time_s"], "cpu_s": row.get("cpu_time_s", float("nan")), "atom_steps": row["atom_steps"],
@@ -117,6 +119,12 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
             r = dict(base, paper_column=label)
             if not comparable:
                 entry = {k: v for k, v in entry.items() if not k.startswith(("phi", "C"))}
+            # Table 5's t_bc is eq 33 at the paper's own rate (0.0252 1/s): set eq 33 at that rate beside it
+            r["paper_t_bc_s"] = entry.get("t_bc", float("nan"))
+            r["t_bc_at_paper_rate_s"] = binary_collision_time(
+                row["youngs_modulus_Pa"], material["poisson_ratio"], material["density_kg_m3"],
+                0.5 * material["diameter_m"], characteristic_velocity(PAPER_SHEAR_RATE, material["diameter_m"]),
+            ) if "t_bc" in entry else float("nan")
             for q in ("mu_star", "phi", "C"):
                 p, pm = entry.get(q, float("nan")), entry.get(f"{q}_pm", float("nan"))
                 r[f"paper_{q}"], r[f"paper_{q}_pm"] = p, pm
@@ -138,8 +146,8 @@ def _fmt(v) -> str:
 MARKDOWN_COLUMNS = [
     ("run", "run"), ("status", "status"), ("paper_column", "paper column"), ("I_dp", "I (d_p)"),
     ("N", "N"), ("E_Pa", "E [Pa]"), ("mu_star", "mu*"), ("mu_star_sem", "SE"), ("paper_mu_star", "paper mu*"),
-    ("paper_mu_star_pm", "paper +-"), ("z_mu_star", "z"), ("phi", "phi"), ("paper_phi", "paper phi"),
-    ("C", "C"), ("paper_C", "paper C"), ("t_bc_s", "t_bc [s]"), ("wall_s", "wall [s]"), ("cpu_s", "CPU [s]"),
+    ("paper_mu_star_pm", "paper +-"), ("z_mu_star", "z"), ("mu_star_zz", "tau/sigma_zz"), ("phi", "phi"), ("paper_phi", "paper phi"),
+    ("C", "C"), ("paper_C", "paper C"), ("t_bc_s", "t_bc [s]"), ("t_bc_at_paper_rate_s", "t_bc at 0.0252 1/s"), ("paper_t_bc_s", "paper t_bc"), ("wall_s", "wall [s]"), ("cpu_s", "CPU [s]"),
     ("atom_steps", "atom-steps"), ("atom_steps_per_s", "atom-steps/s (loop)"),
     ("atom_steps_per_cpu_s", "atom-steps/CPU-s"),
 ]
