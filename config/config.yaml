@@ -81,6 +81,10 @@ studies:
     vary:
       - [{sliding_friction: 0.25}, {sliding_friction: 0.35}]
       - [{rolling_friction: 0.05}, {rolling_friction: 0.10}]
+  recommended_check:            # the headline points again, on the recommended settings: their
+    settings: recommended       # mu* against the N = 4000, I = 1e-3, 6-strain runs of hss.runs
+    vary:
+      - [{sliding_friction: 0.25, rolling_friction: 0.0}, {sliding_friction: 0.25, rolling_friction: 0.2}]
   stability:
     kind: stability
     base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3}
