@@ -12,15 +12,16 @@ from shearcal.config import read_yaml
 from shearcal.lammps_env import lammps_environment, lmp_binary
 
 REPO = Path(__file__).resolve().parents[1]
-PAPER_REFERENCE = REPO.parent / "shared" / "reference" / "paper_reference.yaml"
+# The project's own copy of the paper's tables (in the repo, so these tests never skip); the
+# shared transcription beside the clone, where present, must say the same.
+PAPER_TABLES = REPO / "data" / "reference" / "angus2020_tables.yaml"
+SHARED_REFERENCE = REPO.parent / "shared" / "reference" / "paper_reference.yaml"
 
 
 @pytest.fixture(scope="session")
 def paper():
-    """The paper's tables, as transcribed in shared/ (shipped beside every clone)."""
-    if not PAPER_REFERENCE.exists():
-        pytest.skip(f"paper reference not found at {PAPER_REFERENCE}")
-    return read_yaml(PAPER_REFERENCE)
+    """The paper's tables (data/reference/angus2020_tables.yaml)."""
+    return read_yaml(PAPER_TABLES)
 
 
 def run_lammps_script(text: str, workdir: Path, ranks: int = 1) -> dict[str, float]:

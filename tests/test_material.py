@@ -66,3 +66,15 @@ def test_mean_contact_force_hand_number():
 def test_rayleigh_time_hand_number():
     # G = E/2.6 = 96.15 MPa; pi r sqrt(rho/G) / (0.1631*0.3 + 0.8766) = 4.327 us (by hand)
     assert mat.rayleigh_time(0.25e9, 0.3, 2500.0, 250e-6) == pytest.approx(4.327e-6, rel=1e-3)
+
+
+def test_project_tables_agree_with_the_shared_transcription(paper):
+    """data/reference is the project's copy; where shared/ sits beside the clone, it agrees."""
+    from conftest import SHARED_REFERENCE
+    from shearcal.config import read_yaml
+
+    if not SHARED_REFERENCE.exists():
+        pytest.skip("no shared/ transcription beside this clone")
+    shared = read_yaml(SHARED_REFERENCE)
+    for table in ("table3_shear_rate", "table4_particle_number", "table5_youngs_modulus"):
+        assert paper[table] == shared[table], table
