@@ -184,13 +184,15 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png) -> 
                 ax.axhspan(-tolerance, tolerance, color="tab:green", alpha=0.15, lw=0)
                 ax.set_title(name + (" (law; not traded)" if name in LAW_KNOBS else ""), fontsize=9)
             ys = [getattr(p, val) for p in pts]
-            ax.errorbar([p.atom_steps for p in pts], ys, yerr=[getattr(p, se) for p in pts], marker="o", capsize=3, lw=1)
+            # a law knob costs the same at every setting: plot it against the setting instead
+            xs = [p.setting if name in LAW_KNOBS else p.atom_steps for p in pts]
+            ax.errorbar(xs, ys, yerr=[getattr(p, se) for p in pts], marker="o", capsize=3, lw=1)
             ax.axhline(0.0, color="0.6", lw=0.6)
-            for p, y in zip(pts, ys):
-                ax.annotate(f"{p.setting:.3g}", (p.atom_steps, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            for p, x, y in zip(pts, xs, ys):
+                ax.annotate(f"{p.setting:.3g}", (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
             ax.set_xscale("log")
             if row == len(rows) - 1:
-                ax.set_xlabel("cost [atom-steps of shear]")
+                ax.set_xlabel(f"{name} [1]" if name in LAW_KNOBS else "cost [atom-steps of shear]")
             if col == 0:
                 ax.set_ylabel(label)
     out_png = Path(out_png)
