@@ -59,6 +59,16 @@ studies:
     base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0}
     vary:
       - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
+  # the same knobs with rolling resistance (EPSD, mu_r = 0.2): E enters k_r through k_n, and
+  # a recommendation must hold for the calibration's rolling cases too
+  table3_shear_rate_rolling:
+    base: {particles: 1000, strain: 5.0, rolling_friction: 0.2}
+    vary:
+      - [{inertial_number: 1.0e-3}, {inertial_number: 3.0e-3}, {inertial_number: 1.0e-2}]
+  table5_youngs_modulus_rolling:
+    base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0, rolling_friction: 0.2}
+    vary:
+      - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
   timestep:
     base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0}
     vary:
@@ -108,9 +118,9 @@ studies:
 convergence:
   tolerance_mu_star: 0.01
   knobs:
-    inertial_number: {study: table3_shear_rate, reference: min}
+    inertial_number: {study: table3_shear_rate, reference: min, also: {rolling: table3_shear_rate_rolling}}
     particles: {study: table4_particle_number, reference: max}
-    youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
+    youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max, also: {rolling: table5_youngs_modulus_rolling}}
     timestep_fraction: {study: timestep, reference: min}
     rolling_stiffness_factor: {study: rolling_stiffness, reference: 1.0}
 runner:

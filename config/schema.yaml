@@ -180,6 +180,13 @@ $defs:
     required: [study, reference]
     properties:
       study: {type: string, description: name of the study (under studies) that varies this knob}
+      also:
+        type: object
+        additionalProperties: {type: string}
+        default: {}
+        description: >
+          case -> study: the same knob varied under other physics (e.g. rolling resistance);
+          a recommendation must meet the tolerance in every case
       reference:
         description: "most accurate setting: min, max or a value"
         oneOf: [{type: string, enum: [min, max]}, {type: number}]

@@ -46,6 +46,10 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
     compare_with: table5_youngs_modulus
     vary:
       - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
+  table5_youngs_modulus_rolling:   # the E knob with rolling resistance (a second case)
+    base: {rolling_friction: 0.1}
+    vary:
+      - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
   rolling_stiffness:
     base: {rolling_friction: 0.1}
     vary:
@@ -77,7 +81,7 @@ convergence:
   knobs:
     inertial_number: {study: table3_shear_rate, reference: min}
     particles: {study: table4_particle_number, reference: max}
-    youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
+    youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max, also: {rolling: table5_youngs_modulus_rolling}}
     rolling_stiffness_factor: {study: rolling_stiffness, reference: 1.0}
 runner:
   mpi_ranks: 1

@@ -112,3 +112,21 @@ def test_unknown_error_never_meets_the_tolerance(cfg):
         "inertial_number", "min")}
     best = recommend(cfg, knobs, tolerance=0.01)
     assert best["settings"] == {"inertial_number": 1e-3}  # only the reference (SE 0 by definition)
+
+
+def test_recommendation_must_hold_in_every_case(cfg):
+    """E is harmless without rolling but not with it: the rolling case rules E = 2.5e7 out."""
+    base = {"youngs_modulus_Pa": knob_points(
+        synthetic_summary("youngs_modulus_Pa", [2.5e7, 2.5e8, 2.5e9], [0.341, 0.340, 0.340], se=0.0005),
+        "youngs_modulus_Pa", "max")}
+    rolling = {"rolling": {"youngs_modulus_Pa": knob_points(
+        synthetic_summary("youngs_modulus_Pa", [2.5e7, 2.5e8, 2.5e9], [0.43, 0.482, 0.487], se=0.0005),
+        "youngs_modulus_Pa", "max")}}
+    assert recommend(cfg, base, 0.01)["settings"] == {"youngs_modulus_Pa": 2.5e7}
+    best = recommend(cfg, base, 0.01, rolling)
+    assert best["settings"] == {"youngs_modulus_Pa": 2.5e8}
+    assert best["predicted_mu_star_error_by_case"]["rolling"] == pytest.approx(0.005 + np.hypot(0.0005, 0.0005))
+    # a setting the rolling case never tried cannot be certified there
+    rolling_partial = {"rolling": {"youngs_modulus_Pa": knob_points(
+        synthetic_summary("youngs_modulus_Pa", [2.5e8, 2.5e9], [0.482, 0.487], se=0.0005), "youngs_modulus_Pa", "max")}}
+    assert recommend(cfg, base, 0.01, rolling_partial)["settings"] == {"youngs_modulus_Pa": 2.5e8}

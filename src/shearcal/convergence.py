@@ -127,18 +127,39 @@ def shear_cost(config: dict, settings: dict) -> float:
     return float(s.shear_steps * run["particles"])
 
 
-def recommend(config: dict, knobs: dict[str, list[KnobPoint]], tolerance: float) -> dict:
-    """Cheapest combination of knob settings with predicted |mu* error| <= tolerance."""
+def _case_bound(points: list[KnobPoint], setting: float) -> float:
+    """|error| + SE of ``setting`` in one case's points (NaN if that case did not try it)."""
+    for p in points:
+        if math.isclose(p.setting, setting, rel_tol=1e-9):
+            return p.bound
+    return math.nan
+
+
+def recommend(config: dict, knobs: dict[str, list[KnobPoint]], tolerance: float,
+              cases: dict[str, dict[str, list[KnobPoint]]] | None = None) -> dict:
+    """Cheapest combination of knob settings with predicted |mu* error| <= tolerance.
+
+    ``cases``: case -> knob -> points of the same knob under other physics (e.g. rolling). The
+    prediction is then the worst over the cases; a knob a case does not vary keeps its own
+    points there, and a setting a case did not try has an unknown (so unacceptable) error.
+    """
     names = sorted(n for n in knobs if n not in LAW_KNOBS and knobs[n])
+    cases = cases or {}
     best = None
     for combo in itertools.product(*(knobs[n] for n in names)):
-        predicted = sum(p.bound for p in combo)
-        if not math.isfinite(predicted) or predicted > tolerance:  # an unknown error is not a small one
-            continue
+        by_case = {"base": sum(p.bound for p in combo)}
+        for case, case_knobs in cases.items():
+            by_case[case] = sum(_case_bound(case_knobs[n], p.setting) if n in case_knobs else p.bound
+                                for n, p in zip(names, combo))
+        predicted = max(by_case.values())
+        if not all(math.isfinite(v) for v in by_case.values()) or predicted > tolerance:
+            continue  # an unknown error is not a small one
         settings = {p.knob: (int(p.setting) if p.knob == "particles" else p.setting) for p in combo}
         cost = shear_cost(config, settings)
         if best is None or cost < best["atom_steps"]:
             best = {"settings": settings, "predicted_mu_star_error": predicted, "atom_steps": cost}
+            if cases:
+                best["predicted_mu_star_error_by_case"] = {k: float(v) for k, v in by_case.items()}
     if best is None:
         # Nothing meets the tolerance: fall back to the references and say so.
         settings = {n: next(p.setting for p in knobs[n] if p.is_reference) for n in names}
@@ -162,7 +183,8 @@ def paper_cost(config: dict) -> float:
     return float(s.shear_steps * run["particles"])
 
 
-def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png) -> None:
+def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
+               cases: dict[str, dict[str, list[KnobPoint]]] | None = None) -> None:
     import os
     from pathlib import Path
 
@@ -186,7 +208,15 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png) -> 
             ys = [getattr(p, val) for p in pts]
             # a law knob costs the same at every setting: plot it against the setting instead
             xs = [p.setting if name in LAW_KNOBS else p.atom_steps for p in pts]
-            ax.errorbar(xs, ys, yerr=[getattr(p, se) for p in pts], marker="o", capsize=3, lw=1)
+            ax.errorbar(xs, ys, yerr=[getattr(p, se) for p in pts], marker="o", capsize=3, lw=1,
+                        label="mu_r = 0" if cases else None)
+            for case, case_knobs in (cases or {}).items():
+                if name in case_knobs:
+                    cp = case_knobs[name]
+                    ax.errorbar([p.atom_steps for p in cp], [getattr(p, val) for p in cp],
+                                yerr=[getattr(p, se) for p in cp], marker="s", capsize=3, lw=1, ls="--", label=case)
+                    if row == 0:
+                        ax.legend(fontsize=7)
             ax.axhline(0.0, color="0.6", lw=0.6)
             for p, x, y in zip(pts, xs, ys):
                 ax.annotate(f"{p.setting:.3g}", (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
@@ -239,12 +269,16 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
 
     spec = config["convergence"]
     knobs = {}
+    cases: dict[str, dict[str, list[KnobPoint]]] = {}
     for knob, k in spec["knobs"].items():
         with xr.open_dataset(summaries[k["study"]]) as ds:
             knobs[knob] = knob_points(ds.load(), knob, k["reference"])
+        for case, study in k.get("also", {}).items():
+            with xr.open_dataset(summaries[study]) as ds:
+                cases.setdefault(case, {})[knob] = knob_points(ds.load(), knob, k["reference"])
     if "window_run" in summaries:
         knobs["strain"] = window_points(summaries["window_run"])
-    best = recommend(config, knobs, spec["tolerance_mu_star"])
+    best = recommend(config, knobs, spec["tolerance_mu_star"], cases)
     if "window_run" in summaries:
         best["adaptive_run_length"] = adaptive_saving(config, summaries["window_run"], out_csv)
     best["tolerance_mu_star"] = spec["tolerance_mu_star"]
@@ -255,14 +289,15 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
     out_csv.parent.mkdir(parents=True, exist_ok=True)
     with open(str(out_csv) + ".tmp", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["knob", "setting", "mu_star_error", "error_se", "phi_error", "phi_error_se", "C_error",
+        w.writerow(["case", "knob", "setting", "mu_star_error", "error_se", "phi_error", "phi_error_se", "C_error",
                     "C_error_se", "atom_steps", "is_reference"])
-        for pts in knobs.values():
-            for p in pts:
-                w.writerow([p.knob, p.setting, p.error, p.error_se, p.phi_error, p.phi_error_se, p.C_error,
-                            p.C_error_se, p.atom_steps, p.is_reference])
+        for case, case_knobs in [("base", knobs), *cases.items()]:
+            for pts in case_knobs.values():
+                for p in pts:
+                    w.writerow([case, p.knob, p.setting, p.error, p.error_se, p.phi_error, p.phi_error_se, p.C_error,
+                                p.C_error_se, p.atom_steps, p.is_reference])
     os.replace(str(out_csv) + ".tmp", out_csv)
-    plot_trade(knobs, spec["tolerance_mu_star"], out_png)
+    plot_trade(knobs, spec["tolerance_mu_star"], out_png, cases)
     text = yaml.safe_dump(best, sort_keys=False)
     Path(str(out_yaml) + ".tmp").write_text(text)
     os.replace(str(out_yaml) + ".tmp", out_yaml)

@@ -31,7 +31,8 @@ def study_inputs(wildcards):
 
 def convergence_inputs(wildcards):
     """summary.nc of each study named by a convergence knob, keyed by study."""
-    studies = {k["study"] for k in CFG["convergence"]["knobs"].values()}
+    knobs = CFG["convergence"]["knobs"].values()
+    studies = {k["study"] for k in knobs} | {s for k in knobs for s in k.get("also", {}).values()}
     inputs = {s: f"{RESULTS}/studies/{s}/summary.nc" for s in sorted(studies)}
     # the averaging-window knob comes from the first long run of hss.runs
     inputs["window_run"] = f"{RESULTS}/hss/{HSS_RUN_LIST_ORDERED[0]}/run.nc"
