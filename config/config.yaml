@@ -85,12 +85,6 @@ studies:
       - [{rolling_friction: 0.0}, {rolling_friction: 0.05}, {rolling_friction: 0.10}, {rolling_friction: 0.15}]
       - [{rolling_model: cdt}, {rolling_model: epsd, rolling_damping_eta_r: 0.0},
          {rolling_model: epsd, rolling_damping_eta_r: 0.3}, {rolling_model: epsd2}]
-  calibration_preview:          # (mu, mu_r) points on the recommended settings (rule convergence)
-    settings: recommended
-    compare_with: table7_rolling_models
-    vary:
-      - [{sliding_friction: 0.25}, {sliding_friction: 0.35}]
-      - [{rolling_friction: 0.05}, {rolling_friction: 0.10}]
   recommended_check:            # the headline points again, on the recommended settings: their
     settings: recommended       # mu* against the N = 4000, I = 1e-3, 6-strain runs of hss.runs
     vary:
