@@ -1,11 +1,14 @@
 settings:
-  inertial_number: 0.01
-  particles: 4000
+  inertial_number: 0.003
+  particles: 2000
   strain: 5.9
   timestep_fraction: 0.1
   youngs_modulus_Pa: 2500000000.0
-predicted_mu_star_error: 0.009930928873015745
-atom_steps: 4413200000.0
+predicted_mu_star_error: 0.009717055553419193
+atom_steps: 7359992000.0
+predicted_mu_star_error_by_case:
+  base: 0.009717055553419193
+  rolling: 0.007970514690063407
 adaptive_run_length:
 - sem_target: 0.005
   kind: target
@@ -37,6 +40,6 @@ adaptive_run_length:
   note: not reached within this run's 6.00 strain
 tolerance_mu_star: 0.01
 paper_atom_steps: 649968000000.0
-cheaper_than_paper_factor: 147.27816550348953
+cheaper_than_paper_factor: 88.31096555539735
 method: 'The speed/accuracy trade: error of mu* per knob against cost, and the cheapest
   safe settings.'
