@@ -573,6 +573,45 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
   double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
   const uintptr_t usink = (uintptr_t) sink;
 
+  // One contact's force and torques: onto i into the register sums (flushed to f[i], torque[i]
+  // when the owner changes), onto j directly (owned j only; ghosts go to the sink). Shared by
+  // the SoA and the per-contact paths, so that both add in the same order.
+  auto scatter = [&](int i, int j, double fx, double fy, double fz, double tix, double tiy, double tiz,
+                     double tjx, double tjy, double tjz) __attribute__((always_inline)) {
+    // new owner: add the previous owner's sums (to the sink if it is the same owner)
+    const bool ng = (i != cur);
+    cur = i;
+    double *ff = ng ? fcur : sink;
+    double *tf = ng ? tcur : sink;
+    ff[0] += fxi;
+    ff[1] += fyi;
+    ff[2] += fzi;
+    tf[0] += txi;
+    tf[1] += tyi;
+    tf[2] += tzi;
+    fcur = f0 + 3 * (bigint) i;
+    tcur = t0 + 3 * (bigint) i;
+    // restart the sums from +0.0 for a new owner: AND with an all-zero/all-one mask
+    // (a ?: on doubles is compiled to a branch, which is what this loop avoids)
+    const uint64_t keep = (uint64_t) 0 - (uint64_t) (!ng);
+    fxi = andmask(fxi, keep) + fx;
+    fyi = andmask(fyi, keep) + fy;
+    fzi = andmask(fzi, keep) + fz;
+    txi = andmask(txi, keep) + tix;
+    tyi = andmask(tyi, keep) + tiy;
+    tzi = andmask(tzi, keep) + tiz;
+    // j side, pointer chosen with a mask
+    const uintptr_t jm = (uintptr_t) 0 - (uintptr_t) (j < nlocal);
+    double *fj = (double *) ((((uintptr_t) (f0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
+    double *tj = (double *) ((((uintptr_t) (t0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
+    fj[0] -= fx;
+    fj[1] -= fy;
+    fj[2] -= fz;
+    tj[0] += tjx;
+    tj[1] += tjy;
+    tj[2] += tjz;
+  };
+
   // the entries are processed in blocks, so that pass 2 finds x, radius of the block's
   // atoms still in L1 (the owner sums carry over from one block to the next)
   int tl[KB];
@@ -647,57 +686,8 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
         const int j = pj[k];
         double *h = hist + (bigint) k * NV;
         for (int q = 0; q < NV; q++) h[q] = B.h[q][m];
-#define OFX B.o[0][m]
-#define OFY B.o[1][m]
-#define OFZ B.o[2][m]
-#define OTIX B.o[3][m]
-#define OTIY B.o[4][m]
-#define OTIZ B.o[5][m]
-#define OTJX B.o[6][m]
-#define OTJY B.o[7][m]
-#define OTJZ B.o[8][m]
-      // new owner: add the previous owner's sums (to the sink if it is the same owner)
-      const bool ng = (i != cur);
-      cur = i;
-      double *ff = ng ? fcur : sink;
-      double *tf = ng ? tcur : sink;
-      ff[0] += fxi;
-      ff[1] += fyi;
-      ff[2] += fzi;
-      tf[0] += txi;
-      tf[1] += tyi;
-      tf[2] += tzi;
-      fcur = f0 + 3 * (bigint) i;
-      tcur = t0 + 3 * (bigint) i;
-      // restart the sums from +0.0 for a new owner: AND with an all-zero/all-one mask
-      // (a ?: on doubles is compiled to a branch, which is what this loop avoids)
-      const uint64_t keep = (uint64_t) 0 - (uint64_t) (!ng);
-      fxi = andmask(fxi, keep) + OFX;
-      fyi = andmask(fyi, keep) + OFY;
-      fzi = andmask(fzi, keep) + OFZ;
-      txi = andmask(txi, keep) + OTIX;
-      tyi = andmask(tyi, keep) + OTIY;
-      tzi = andmask(tzi, keep) + OTIZ;
-
-      // j side (owned j only; ghosts go to the sink), pointer chosen with a mask
-      const uintptr_t jm = (uintptr_t) 0 - (uintptr_t) (j < nlocal);
-      double *fj = (double *) ((((uintptr_t) (f0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
-      double *tj = (double *) ((((uintptr_t) (t0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
-      fj[0] -= OFX;
-      fj[1] -= OFY;
-      fj[2] -= OFZ;
-      tj[0] += OTJX;
-      tj[1] += OTJY;
-      tj[2] += OTJZ;
-#undef OFX
-#undef OFY
-#undef OFZ
-#undef OTIX
-#undef OTIY
-#undef OTIZ
-#undef OTJX
-#undef OTJY
-#undef OTJZ
+      scatter(i, j, B.o[0][m], B.o[1][m], B.o[2][m], B.o[3][m], B.o[4][m], B.o[5][m], B.o[6][m], B.o[7][m],
+              B.o[8][m]);
         if (EVFLAG)
           ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, B.o[0][m], B.o[1][m], B.o[2][m], B.dx[m],
                        B.dy[m], B.dz[m]);
@@ -723,39 +713,7 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
                         radj, rmass[i], rmass[j], v[i], v[j], omega[i], omega[j],
                         hist + (bigint) k * NV, o);
 
-      // new owner: add the previous owner's sums (to the sink if it is the same owner)
-      const bool ng = (i != cur);
-      cur = i;
-      double *ff = ng ? fcur : sink;
-      double *tf = ng ? tcur : sink;
-      ff[0] += fxi;
-      ff[1] += fyi;
-      ff[2] += fzi;
-      tf[0] += txi;
-      tf[1] += tyi;
-      tf[2] += tzi;
-      fcur = f0 + 3 * (bigint) i;
-      tcur = t0 + 3 * (bigint) i;
-      // restart the sums from +0.0 for a new owner: AND with an all-zero/all-one mask
-      // (a ?: on doubles is compiled to a branch, which is what this loop avoids)
-      const uint64_t keep = (uint64_t) 0 - (uint64_t) (!ng);
-      fxi = andmask(fxi, keep) + o.fx;
-      fyi = andmask(fyi, keep) + o.fy;
-      fzi = andmask(fzi, keep) + o.fz;
-      txi = andmask(txi, keep) + o.tix;
-      tyi = andmask(tyi, keep) + o.tiy;
-      tzi = andmask(tzi, keep) + o.tiz;
-
-      // j side (owned j only; ghosts go to the sink), pointer chosen with a mask
-      const uintptr_t jm = (uintptr_t) 0 - (uintptr_t) (j < nlocal);
-      double *fj = (double *) ((((uintptr_t) (f0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
-      double *tj = (double *) ((((uintptr_t) (t0 + 3 * (bigint) j)) & jm) | (usink & ~jm));
-      fj[0] -= o.fx;
-      fj[1] -= o.fy;
-      fj[2] -= o.fz;
-      tj[0] += o.tjx;
-      tj[1] += o.tjy;
-      tj[2] += o.tjz;
+      scatter(i, j, o.fx, o.fy, o.fz, o.tix, o.tiy, o.tiz, o.tjx, o.tjy, o.tjz);
       if (EVFLAG) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, o.fx, o.fy, o.fz, dx, dy, dz);
     }
   }
