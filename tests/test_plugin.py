@@ -234,13 +234,33 @@ def test_uniform_and_per_type_kernels_identical(tmp_path, plugin_so, packing_dat
 # (3) rolling torque under imposed relative rotation
 
 
+def two_spheres(plugin_so, delta: float, rolling_args: str, omegas_z: tuple[float, float]) -> str:
+    """Two equal spheres on the x axis at overlap delta, spinning about z, mu = 0 (so that the
+    only torque is the rolling one); rolling_args = "mu_r eta_r model [kr_factor f]"."""
+    x = (DIAM - delta) / 2.0
+    return HEADER + f"""
+boundary f f f
+plugin load {plugin_so}
+region box block -0.002 0.002 -0.002 0.002 -0.002 0.002
+create_box 1 box
+create_atoms 1 single {-x} 0 0
+create_atoms 1 single {x} 0 0
+set type 1 diameter {DIAM} density {RHO}
+velocity all set 0 0 0
+set atom 1 omega 0 0 {omegas_z[0]}
+set atom 2 omega 0 0 {omegas_z[1]}
+pair_style granular/paper
+pair_coeff * * {E_MOD} {NU} 0.9 0.0 {rolling_args}
+neighbor 0.0001 bin
+"""
+
+
 def _imposed_rolling(tmp_path, plugin_so, roll, mur, etar, w, steps, dt=1e-6, delta=1e-6, coeff_extra="",
                      omegas=None):
     """Two fixed spheres (no time integration) with imposed omega_z on atom 1.
     mu = 0, so the only torque is the rolling resistance torque. ``steps`` are the cumulative
     step counts at which the torques are dumped; ``omegas`` (optional) the omega_z imposed from
     the previous dump to each one (default: w throughout)."""
-    x = (DIAM - delta) / 2.0
     dumps = []
     runs = ""
     done = 0
@@ -250,19 +270,7 @@ def _imposed_rolling(tmp_path, plugin_so, roll, mur, etar, w, steps, dt=1e-6, de
         runs += f"run {n - done}\nwrite_dump all custom t{k}.txt id tqx tqy tqz modify format float %.17g sort id\n"
         dumps.append(tmp_path / f"t{k}.txt")
         done = n
-    script = HEADER + f"""
-boundary f f f
-plugin load {plugin_so}
-region box block -0.002 0.002 -0.002 0.002 -0.002 0.002
-create_box 1 box
-create_atoms 1 single {-x} 0 0
-create_atoms 1 single {x} 0 0
-set type 1 diameter {DIAM} density {RHO}
-velocity all set 0 0 0
-set atom 1 omega 0 0 {w}
-pair_style granular/paper
-pair_coeff * * {E_MOD} {NU} 0.9 0.0 {mur} {etar} {roll}{coeff_extra}
-neighbor 0.0001 bin
+    script = two_spheres(plugin_so, delta, f"{mur} {etar} {roll}{coeff_extra}", (w, 0.0)) + f"""
 timestep {dt}
 thermo 100000
 {runs}
@@ -349,22 +357,8 @@ def test_free_rolling_oscillation_decays_at_the_dashpot_rate(tmp_path, plugin_so
     with I_red = I/2 (I = 0.4 m r^2) and C_r = 2 eta_r sqrt(I_r k_r), I_r = 1.4 m r^2 / 2 (eq 22-23).
     The relative spin decays as exp(-C_r t / (2 I_red)) at the damped frequency."""
     delta, dt, mur, w0 = 1e-6, 1e-7, 0.1, 50.0
-    x = (DIAM - delta) / 2.0
     nsteps = 8000
-    script = HEADER + f"""
-boundary f f f
-plugin load {plugin_so}
-region box block -0.002 0.002 -0.002 0.002 -0.002 0.002
-create_box 1 box
-create_atoms 1 single {-x} 0 0
-create_atoms 1 single {x} 0 0
-set type 1 diameter {DIAM} density {RHO}
-velocity all set 0 0 0
-set atom 1 omega 0 0 {w0}
-set atom 2 omega 0 0 {-w0}
-pair_style granular/paper
-pair_coeff * * {E_MOD} {NU} 0.9 0.0 {mur} {etar} epsd
-neighbor 0.0001 bin
+    script = two_spheres(plugin_so, delta, f"{mur} {etar} epsd", (w0, -w0)) + f"""
 fix 1 all nve/sphere
 fix 2 all setforce 0.0 0.0 0.0
 timestep {dt}
