@@ -275,13 +275,14 @@ $defs:
       description: >
         optional: shear in chunks (adaptive_chunk_strain) from restart files and stop once the
         blocked standard error of mu* over the steady window is <= this [1]; 'strain' is then
-        the maximum. Absent: shear exactly 'strain'.
+        the maximum. Default: absent, i.e. shear exactly 'strain'.
     adaptive_chunk_strain:
       type: number
       exclusiveMinimum: 0
       description: >
-        strain per chunk of an adaptive run [1] (default 0.5); also the shortest steady window
-        the stopping rule accepts
+        strain per chunk of an adaptive run [1]; default 0.5 (shearcal.run_length.DEFAULT_CHUNK_STRAIN:
+        a schema default would enter every run's settings); also the shortest steady window the
+        stopping rule accepts
     rolling_stiffness_factor:
       type: number
       exclusiveMinimum: 0

@@ -42,6 +42,9 @@ def _set(cfg, path, value):
         (("hss", "defaults", "timestep_fraction"), 2.0, ["hss.defaults.timestep_fraction"]),
         (("hss", "defaults", "inertial_number"), "fast", ["hss.defaults.inertial_number", "number"]),
         (("runner", "mpi_ranks"), 0, ["runner.mpi_ranks"]),
+        (("hss", "defaults", "adaptive_sem_target"), 0.0, ["hss.defaults.adaptive_sem_target"]),
+        (("hss", "defaults", "rolling_stiffness_factor"), -1.0, ["hss.defaults.rolling_stiffness_factor"]),
+        (("runner", "max_kinetic_to_contact_energy"), 0.0, ["runner.max_kinetic_to_contact_energy"]),
     ],
 )
 def test_bad_values_name_key_and_range(smoke, path, value, words):
@@ -110,7 +113,7 @@ def test_bad_run_name_is_rejected():
 
 def test_runs_without_rolling_share_one_canonical_name(smoke):
     cfg = copy.deepcopy(smoke)
-    cfg["studies"] = {}
+    cfg["studies"], cfg["convergence"] = {}, {}  # no studies, so no knobs either
     cfg["hss"]["runs"] = [
         {"rolling_model": "cdt", "rolling_friction": 0.0},
         {"rolling_model": "epsd", "rolling_damping_eta_r": 0.0, "rolling_friction": 0.0},
@@ -125,6 +128,7 @@ def test_study_is_the_product_of_its_axes(smoke):
     from shearcal.config import study_runs
 
     cfg = copy.deepcopy(smoke)
+    cfg["convergence"] = {}  # the knobs name the studies replaced here
     cfg["studies"] = {"grid": {"base": {"particles": 200},
                                "vary": [[{"sliding_friction": 0.15}, {"sliding_friction": 0.45}],
                                         [{"rolling_friction": 0.05}, {"rolling_friction": 0.1}, {"rolling_friction": 0.15}]]}}
@@ -149,3 +153,17 @@ def test_study_on_recommended_settings_waits_for_them_then_uses_them():
     assert {r["rolling_friction"] for r in runs} == {0.0, 0.1}  # the study's own axes still apply
     names = study_run_names(cfg, "calibration_preview", rec)
     assert set(names) <= set(hss_runs_by_name(cfg, rec))
+
+
+def test_knob_naming_a_missing_study_stops_before_any_run(smoke):
+    bad = copy.deepcopy(smoke)
+    bad["convergence"]["knobs"]["youngs_modulus_Pa"]["also"] = {"rolling": "no_such_study"}
+    with pytest.raises(ConfigError, match=r"convergence\.knobs\.youngs_modulus_Pa\.also\.rolling.*no_such_study"):
+        validate_config(bad)
+
+
+def test_unknown_study_settings_mode_is_refused(smoke):
+    bad = copy.deepcopy(smoke)
+    bad["studies"]["calibration_preview"]["settings"] = "fastest"
+    with pytest.raises(ConfigError, match=r"studies\.calibration_preview\.settings"):
+        validate_config(bad)

@@ -26,7 +26,7 @@ def synthetic_summary(column, settings, mu, se=0.001, status=None):
 @pytest.fixture
 def cfg():
     c = read_yaml(REPO / "config" / "smoke.yaml")
-    c["studies"] = {}
+    c["studies"], c["convergence"] = {}, {}  # knobs come from the synthetic summaries
     return validate_config(c)
 
 

@@ -586,3 +586,10 @@ run 1
     assert (ft[touching] >= 0.5 * fcrit * (1 - 1e-9)).any()  # some contacts do slide
     trace = np.sum(dist * fn) / vol
     assert trace == pytest.approx(ptr, rel=1e-9)
+
+
+@pytest.mark.parametrize("extra, words", [(" kr_factor 0", "kr_factor must be > 0"),
+                                          (" stiffness 2", "Unknown granular/paper pair_coeff keyword")])
+def test_bad_rolling_stiffness_factor_is_a_lammps_error(tmp_path, plugin_so, extra, words):
+    with pytest.raises(RuntimeError, match=words):
+        run_lmp(tmp_path, two_spheres(plugin_so, 1e-6, f"0.1 0.0 epsd{extra}", (0.0, 0.0)) + "run 0\n")

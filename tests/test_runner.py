@@ -18,7 +18,7 @@ def tiny_config(**overrides):
     cfg = read_yaml(REPO / "config" / "smoke.yaml")
     cfg["hss"]["defaults"].update({"particles": 100, **overrides})
     cfg["hss"]["runs"] = [{}]
-    cfg["studies"] = {}
+    cfg["studies"], cfg["convergence"] = {}, {}
     return validate_config(cfg)
 
 
@@ -66,3 +66,13 @@ def test_unknown_run_name_is_an_error(tmp_path):
     cfg = tiny_config()
     with pytest.raises(KeyError):
         run_hss(cfg, "plugin-epsd_mu9_mur0_eta0.3_E1e9_N100_I0.01", tmp_path / "r.nc", tmp_path / "l", 1)
+
+
+def test_unstable_adaptive_run_stops_at_once_and_is_not_a_number(tmp_path):
+    """A chunked run that blows up in a chunk is recorded unstable; no further chunk is tried."""
+    cfg = tiny_config(timestep_rule="t_bc", timestep_fraction=1.0, strain=3.0, adaptive_sem_target=0.01)
+    ds = run_hss(cfg, only_run(cfg), tmp_path / "run.nc", tmp_path / "log.lammps", ranks=1)
+    assert ds.attrs["status"] == "unstable"
+    assert "adaptive_stop_reason" not in ds.attrs  # no stopping decision on a failed chunk
+    assert not (tmp_path / "log.chunk1.lammps").exists()
+    assert summarize_runs([tmp_path / "run.nc"])["mu_star_mean"].isnull().all()

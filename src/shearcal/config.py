@@ -99,6 +99,13 @@ def validate_config(config: dict) -> dict:
         # a study on the recommended settings is checked on hss.defaults (the settings come later)
         for run in study_runs(config, study, {} if uses_recommended(config, study) else None):
             _check_run(run, f"studies.{study} (run {hss_run_name(run)})")
+    for knob, spec in config.get("convergence", {}).get("knobs", {}).items():
+        named = [(f"convergence.knobs.{knob}.study", spec["study"])]
+        named += [(f"convergence.knobs.{knob}.also.{case}", s) for case, s in spec.get("also", {}).items()]
+        for key, study in named:
+            if study not in config["studies"]:
+                raise ConfigError(f"config key '{key}' = '{study}': no such study under 'studies' "
+                                  f"(known: {', '.join(sorted(config['studies'])) or 'none'})")
     hss_runs_by_name(config)  # duplicate names with different settings are an error
     return config
 

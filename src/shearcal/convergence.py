@@ -248,7 +248,7 @@ def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
     run = json.loads(ds.attrs["run_parameters"])
     tol = config["convergence"]["tolerance_mu_star"]
     rows = run_length.saving_table(ds, float(ds.attrs["derived_shear_rate"]), run["steady_strain_min"],
-                                   float(run.get("adaptive_chunk_strain", 0.5)), [tol / 2, tol / 4, tol / 8])
+                                   run_length.chunk_strain(run), [tol / 2, tol / 4, tol / 8])
     path = Path(out_csv).with_name("run_length.csv")
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(str(path) + ".tmp", "w", newline="") as fh:

@@ -56,7 +56,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
     workdir.mkdir(parents=True, exist_ok=True)
     setup = hss_setup(config, run)
     adaptive = run.get("adaptive_sem_target")
-    chunk = float(run.get("adaptive_chunk_strain", 0.5))
+    chunk = run_length.chunk_strain(run)
     started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     results: list[LammpsResult] = []
     decision = None

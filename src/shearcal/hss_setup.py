@@ -82,7 +82,7 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
     # elastic energy scale of a mean contact at P (Hertz: 2/5 F delta); in slow flows the
     # velocity fluctuations are set by rearrangements, not by gamma_dot d_p, and only a KE
     # that rivals the stored contact energy is a blow-up
-    contact_energy = 0.4 * force * mat.hertz_overlap(material.E_eff, material.r_eff, force)
+    contact_energy = mat.hertz_elastic_energy(force, mat.hertz_overlap(material.E_eff, material.r_eff, force))
     k_roll = gamma_roll = k_r = 0.0
     overlap = 0.0
     if run["rolling_friction"] > 0 and run["rolling_model"] == "sds":

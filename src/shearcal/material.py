@@ -139,6 +139,11 @@ def mean_contact_force(pressure: float, solid_fraction: float, coordination: flo
     return math.pi * diameter**2 * pressure / (solid_fraction * coordination)
 
 
+def hertz_elastic_energy(normal_force: float, overlap: float) -> float:
+    """Elastic energy stored in a Hertz contact [J]: integral of F d(delta) = 2/5 F delta (eq 9)."""
+    return 0.4 * normal_force * overlap
+
+
 def mean_contact_overlap(
     pressure: float, solid_fraction: float, coordination: float, diameter: float, E_eff: float, r_eff: float
 ) -> float:

@@ -26,6 +26,15 @@ from . import statistics as st
 from .hss_output import steady_statistics
 
 
+# strain per chunk when a run sets adaptive_sem_target but not adaptive_chunk_strain (a schema
+# default would enter every run's settings, and with them its name and physics)
+DEFAULT_CHUNK_STRAIN = 0.5
+
+
+def chunk_strain(run: dict) -> float:
+    return float(run.get("adaptive_chunk_strain", DEFAULT_CHUNK_STRAIN))
+
+
 @dataclass(frozen=True)
 class StopDecision:
     stop: bool

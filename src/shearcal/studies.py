@@ -44,12 +44,10 @@ def _close(a: float, b: float, rel: float = 0.02) -> bool:
 
 # The paper's Tables 3 and 4 were run at E = 0.025 GPa. phi and C depend on E (Table 5), mu*
 # hardly does, so a run at another E is set beside the paper's mu* only.
-PAPER_SHEAR_RATE = 0.0252  # 1/s, the paper's Tables 4-5 (section 5.1)
-PAPER_CONDITIONS = {"table3_shear_rate": {"youngs_modulus_Pa": 2.5e7}, "table4_particle_number": {"youngs_modulus_Pa": 2.5e7}}
-
-
-def _packing_comparable(row: dict, compare_with: str) -> bool:
-    return all(_close(row[k], v, 1e-6) for k, v in PAPER_CONDITIONS.get(compare_with, {}).items())
+def _packing_comparable(row: dict, compare_with: str, paper: dict) -> bool:
+    """Whether the run is at the E the paper's table was run at (table_conditions)."""
+    E_GPa = paper["table_conditions"].get(compare_with, {}).get("E_GPa")
+    return E_GPa is None or _close(row["youngs_modulus_Pa"], E_GPa * 1e9, 1e-6)
 
 
 def _plateau(entries: list[dict]) -> dict:
@@ -114,7 +112,7 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
             "atom_steps_per_cpu_s": row.get("atom_steps_per_cpu_second", float("nan")),
         }
         matches = _match(row, compare_with, paper) or [("", {})]
-        comparable = _packing_comparable(row, compare_with)
+        comparable = _packing_comparable(row, compare_with, paper)
         for label, entry in matches:
             r = dict(base, paper_column=label)
             if not comparable:
@@ -123,7 +121,7 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
             r["paper_t_bc_s"] = entry.get("t_bc", float("nan"))
             r["t_bc_at_paper_rate_s"] = binary_collision_time(
                 row["youngs_modulus_Pa"], material["poisson_ratio"], material["density_kg_m3"],
-                0.5 * material["diameter_m"], characteristic_velocity(PAPER_SHEAR_RATE, material["diameter_m"]),
+                0.5 * material["diameter_m"], characteristic_velocity(paper["table_conditions"]["table5_youngs_modulus"]["gamma_dot"], material["diameter_m"]),
             ) if "t_bc" in entry else float("nan")
             for q in ("mu_star", "phi", "C"):
                 p, pm = entry.get(q, float("nan")), entry.get(f"{q}_pm", float("nan"))
