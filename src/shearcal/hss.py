@@ -129,11 +129,9 @@ def _combined(results: list[LammpsResult]) -> LammpsResult:
 
 
 def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, setup, input_text, started) -> xr.Dataset:
-    series_file = workdir / "series.txt"
-    data = read_series(series_file) if series_file.exists() else np.zeros((0, len(SERIES_COLUMNS)))
-    ds = series_dataset(data, setup.shear_rate, run["pressure_Pa"])
+    ds = _series(workdir / "series.txt", setup, run)
     status, reason = result.status, result.reason
-    stats = steady_statistics(ds, run["steady_strain_min"]) if len(data) else {}
+    stats = steady_statistics(ds, run["steady_strain_min"]) if ds.sizes.get("time", 0) else {}
     if status == "ok":
         status, reason = check_steady_state(ds, run, stats, config)
     attrs = {
