@@ -44,5 +44,6 @@ rule all:
         expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=sorted(HSS_RUNS)),
         recommended_run_figures,
         f"{RESULTS}/benchmark/engines.csv",
+        f"{RESULTS}/benchmark/engines.md",
         expand(f"{RESULTS}/studies/{{study}}/{{file}}", study=sorted(CFG["studies"]), file=["table.md", "figure.png"]),
         [f"{RESULTS}/convergence/recommended.yaml"] if CFG["convergence"]["knobs"] else [],

@@ -109,6 +109,9 @@ studies:
          {youngs_modulus_Pa: 2.5e10}]
       - [{timestep_fraction: 0.25}, {timestep_fraction: 0.5}, {timestep_fraction: 0.75},
          {timestep_fraction: 1.0}]
+benchmark:                      # engine speed (rule benchmark_engines): quote only from a quiet machine
+  strain: 0.05
+  repeats: 3                    # packings per case: the scaling of 2 ranks varies by a few % between them
 convergence:
   tolerance_mu_star: 0.01
   knobs:

@@ -130,6 +130,11 @@ properties:
         exclusiveMinimum: 0
         default: 0.05
         description: "shear strain timed per case [1] (after the usual compression)"
+      repeats:
+        type: integer
+        minimum: 1
+        default: 1
+        description: "packings (seeds) per case; the summary gives medians and ranges over them"
 
   runner:
     type: object

@@ -588,6 +588,31 @@ run 1
     assert trace == pytest.approx(ptr, rel=1e-9)
 
 
+def test_global_virial_is_bitwise_that_of_ev_tally(tmp_path, plugin_so, packing_data):
+    """The force loop sums the global virial itself (no ev_tally_xyz call per contact) unless a
+    per-atom tally is asked for. With compute stress/atom beside it every step, the loop takes
+    the ev_tally_xyz path: the pressure tensor must be the same to the last bit either way."""
+    pair = "pair_style granular/paper\npair_coeff * * {} {} 0.7 0.5 0.1 0.3 epsd".format(E_MOD, NU)
+    cols = " ".join(f"$(c_prs[{k}]:%.17g)" for k in range(1, 7))
+
+    def run(name, extra):
+        script = shear_script(packing_data, pair, 200, f"{name}.txt", plugin_so) + f"""
+compute prs all pressure NULL virial
+{extra}
+fix out all print 1 "{cols}" file {name}.p screen no
+run 200
+"""
+        run_lmp(tmp_path, script, name=f"in.{name}")
+        return np.loadtxt(tmp_path / f"{name}.p", ndmin=2)
+
+    inline = run("inline", "")
+    tally = run("tally", "compute sa all stress/atom NULL virial\ncompute ssum all reduce sum c_sa[1]\n"
+                         "fix keep all ave/time 1 1 1 c_ssum")
+    assert inline.shape == tally.shape and inline.shape[0] > 150
+    assert np.abs(inline[:, :3]).min() > 0  # a loaded packing
+    np.testing.assert_array_equal(inline, tally)
+
+
 @pytest.mark.parametrize("extra, words", [(" kr_factor 0", "kr_factor must be > 0"),
                                           (" stiffness 2", "Unknown granular/paper pair_coeff keyword")])
 def test_bad_rolling_stiffness_factor_is_a_lammps_error(tmp_path, plugin_so, extra, words):

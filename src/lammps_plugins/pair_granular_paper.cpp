@@ -567,6 +567,26 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
   const int *__restrict pj = fix_history->nbr_j;
   const int total = (int) fix_history->nbr_off[list->inum];
 
+  // Global virial summed here, not through ev_tally_xyz (a call per contact, ~10% of Pair):
+  // the same products and additions in the same order (ev_tally_xyz with newton off adds
+  // 0.5 v for an owned i, then 0.5 v for an owned j), so the sum is bitwise that of
+  // ev_tally_xyz. Per-atom tallies (compute stress/atom etc.) still go through it.
+  const bool vglobal_only = EVFLAG && vflag_global && !vflag_atom && !cvflag_atom && !eflag_atom;
+  double vsum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  auto tally = [&](int i, int j, double fx, double fy, double fz, double dx, double dy, double dz)
+      __attribute__((always_inline)) {
+    if (!vglobal_only) {
+      ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fx, fy, fz, dx, dy, dz);
+      return;
+    }
+    const double h[6] = {0.5 * (dx * fx), 0.5 * (dy * fy), 0.5 * (dz * fz),
+                         0.5 * (dx * fy), 0.5 * (dx * fz), 0.5 * (dy * fz)};
+    const uint64_t mi = (uint64_t) 0 - (uint64_t) (i < nlocal);
+    const uint64_t mj = (uint64_t) 0 - (uint64_t) (j < nlocal);
+    for (int n = 0; n < 6; n++) vsum[n] += andmask(h[n], mi);
+    for (int n = 0; n < 6; n++) vsum[n] += andmask(h[n], mj);
+  };
+
   double sink[3] = {0.0, 0.0, 0.0};
   double *fcur = sink, *tcur = sink;
   int cur = -1;
@@ -688,9 +708,7 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
         for (int q = 0; q < NV; q++) h[q] = B.h[q][m];
       scatter(i, j, B.o[0][m], B.o[1][m], B.o[2][m], B.o[3][m], B.o[4][m], B.o[5][m], B.o[6][m], B.o[7][m],
               B.o[8][m]);
-        if (EVFLAG)
-          ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, B.o[0][m], B.o[1][m], B.o[2][m], B.dx[m],
-                       B.dy[m], B.dz[m]);
+        if (EVFLAG) tally(i, j, B.o[0][m], B.o[1][m], B.o[2][m], B.dx[m], B.dy[m], B.dz[m]);
       }
       continue;
     }
@@ -714,7 +732,7 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
                         hist + (bigint) k * NV, o);
 
       scatter(i, j, o.fx, o.fy, o.fz, o.tix, o.tiy, o.tiz, o.tjx, o.tjy, o.tjz);
-      if (EVFLAG) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, o.fx, o.fy, o.fz, dx, dy, dz);
+      if (EVFLAG) tally(i, j, o.fx, o.fy, o.fz, dx, dy, dz);
     }
   }
   fcur[0] += fxi;
@@ -723,6 +741,9 @@ inline __attribute__((always_inline)) void PairGranularPaper::eval()
   tcur[0] += txi;
   tcur[1] += tyi;
   tcur[2] += tzi;
+  // virial[] is zeroed by ev_init and only this loop adds to it: 0.0 + s is s
+  if (vglobal_only)
+    for (int n = 0; n < 6; n++) virial[n] += vsum[n];
 }
 
 template <int ROLL, int UPD, int EVFLAG> __attribute__((noinline)) void PairGranularPaper::eval_sse()

@@ -1,6 +1,7 @@
 #include "lammpsplugin_decl.h"
 
 #include "fix_paper_history.h"
+#include "fix_pressure_rate.h"
 #include "pair_granular_paper.h"
 
 using namespace LAMMPS_NS;
@@ -13,6 +14,11 @@ static Pair *pair_granular_paper_creator(LAMMPS *lmp)
 static Fix *fix_paper_history_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixPaperHistory(lmp, argc, argv);
+}
+
+static Fix *fix_pressure_rate_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixPressureRate(lmp, argc, argv);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -33,5 +39,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "GRANULAR/PAPER/HISTORY";
   plugin.info = "internal contact history storage for pair granular/paper";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_paper_history_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "shearcal/pressure_rate";
+  plugin.info = "mean-pressure controller: fix deform variable inputs without formula parsing";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_pressure_rate_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -2,7 +2,14 @@
 
 Each case runs the profile's HSS input for a short strain and times only the shear stage from
 LAMMPS's own "Loop time" line (atom-steps per second; ``units si`` prints no Performance line).
-Quote these numbers only from a machine with nothing else running.
+The shortened run keeps the real run's per-step work: the same output interval in strain and the
+same restart cadence in steps, so that output does not weigh more than in the run it stands for.
+
+Every case is repeated with ``repeats`` seeds (a new packing each), the cases of one repeat run
+one after the other, so that a drift of the machine's speed meets every case alike. The summary
+gives medians and ranges: the speed-up of the plugin over the nearest native law at the same
+layout, and the 2-rank scaling of each engine paired by seed. Quote these numbers only from a
+machine with nothing else running.
 """
 
 from __future__ import annotations
@@ -13,9 +20,11 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from .config import resolve_hss_run, validate_config
 from .hss_setup import hss_setup
-from .render import render_hss_input
+from .render import render_hss_input, restart_interval
 from .runner import run_lammps
 
 # (engine, rolling model, MPI ranks, OpenMP threads)
@@ -30,45 +39,176 @@ DEFAULT_CASES = [
     ("plugin", "epsd", 1, 1),
     ("plugin", "epsd", 2, 1),
 ]
+# the native law nearest to each plugin law: sds is LAMMPS's only rolling model (constant
+# stiffness), EPSD the paper's (overlap-dependent stiffness)
+NATIVE_EQUIVALENT = {"none": "none", "epsd": "sds"}
+SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 
 
-def benchmark_config(config: dict, strain: float = 0.1) -> dict:
+def benchmark_config(config: dict, strain: float = 0.1, seed_offset: int = 0) -> dict:
+    """The profile's HSS defaults as one run, shortened to ``strain``; the seed moved by ``seed_offset``."""
     cfg = copy.deepcopy(config)
-    cfg["hss"]["defaults"].update(strain=strain, steady_strain_min=0.2 * strain, output_interval_strain=strain / 50)
+    d = cfg["hss"]["defaults"]
+    real_interval = float(d["output_interval_strain"])
+    # validated with enough samples for the statistics check, then given the real run's output
+    # interval back: the benchmark takes no statistics, it must only do the same work per step
+    d.update(strain=strain, steady_strain_min=0.2 * strain, output_interval_strain=strain / 50,
+             seed=int(d["seed"]) + seed_offset)
     cfg["hss"]["runs"] = [{}]
-    return validate_config(cfg)
+    cfg = validate_config(cfg)
+    cfg["hss"]["defaults"]["output_interval_strain"] = min(real_interval, strain / 2)
+    return cfg
 
 
 def run_case(config: dict, engine: str, rolling_model: str, ranks: int, threads: int, workdir: Path,
-             sliding: float = 0.25, rolling: float = 0.2) -> dict:
+             sliding: float = 0.25, rolling: float = 0.2, restart_every: int | None = None) -> dict:
     run = dict(resolve_hss_run(config, 0), engine=engine, rolling_model=rolling_model,
                sliding_friction=sliding, rolling_friction=rolling if rolling_model != "none" else 0.0)
     workdir.mkdir(parents=True, exist_ok=True)
-    text, setup = render_hss_input(config, run, workdir.resolve())
+    text, setup = render_hss_input(config, run, workdir.resolve(), restart_every=restart_every)
     (workdir / "in.lammps").write_text(text)
     res = run_lammps(workdir / "in.lammps", workdir / "log.lammps", ranks=ranks, omp_threads=threads,
                      label=f"bench {engine}-{rolling_model} {ranks}x{threads}")
-    return {
+    row = {
         "engine": engine, "rolling_model": rolling_model, "mu": run["sliding_friction"], "mu_r": run["rolling_friction"],
-        "mpi_ranks": ranks, "omp_threads": threads, "particles": run["particles"], "status": res.status,
-        "shear_steps": setup.shear_steps, "shear_loop_time_s": res.last_loop_time,
+        "mpi_ranks": ranks, "omp_threads": threads, "particles": run["particles"], "seed": run["seed"],
+        "status": res.status, "shear_steps": setup.shear_steps, "shear_loop_time_s": res.last_loop_time,
         "atom_steps_per_s": res.last_loop_atom_steps / res.last_loop_time if res.last_loop_time > 0 else float("nan"),
         "pair_fraction": res.pair_fraction,
     }
+    row.update({f"{name.lower()}_s": res.sections.get(name, float("nan")) for name in SECTIONS})
+    return row
 
 
-def run_benchmarks(config: dict, out_csv: Path, cases=DEFAULT_CASES, strain: float = 0.1) -> list[dict]:
-    cfg = benchmark_config(config, strain)
+def real_restart_interval(config: dict) -> int:
+    """Restart cadence (steps) of the full-length run the benchmark shortens (the HSS defaults)."""
+    cfg = copy.deepcopy(config)
+    cfg["hss"]["runs"] = [{}]
+    cfg = validate_config(cfg)
+    return restart_interval(hss_setup(cfg, resolve_hss_run(cfg, 0)))
+
+
+def run_benchmarks(config: dict, out_csv: Path, cases=DEFAULT_CASES, strain: float | None = None,
+                   repeats: int | None = None, out_md: Path | None = None) -> list[dict]:
+    bench = config.get("benchmark", {})
+    strain = float(bench.get("strain", 0.05) if strain is None else strain)
+    repeats = int(bench.get("repeats", 1) if repeats is None else repeats)
+    restart_every = real_restart_interval(config)
     rows = []
     with tempfile.TemporaryDirectory(prefix="shearcal-bench-") as tmp:
-        for engine, model, ranks, threads in cases:
-            rows.append(run_case(cfg, engine, model, ranks, threads, Path(tmp) / f"{engine}-{model}-{ranks}x{threads}"))
-    out_csv = Path(out_csv)
+        for r in range(repeats):
+            cfg = benchmark_config(config, strain, seed_offset=r)
+            for engine, model, ranks, threads in cases:
+                row = run_case(cfg, engine, model, ranks, threads,
+                               Path(tmp) / f"{r}-{engine}-{model}-{ranks}x{threads}", restart_every=restart_every)
+                rows.append(dict(repeat=r, **row))
+    _write_csv(rows, Path(out_csv))
+    if out_md is not None:
+        _atomic_write(Path(out_md), summary_markdown(rows, strain))
+    return rows
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _write_csv(rows: list[dict], out_csv: Path) -> None:
     out_csv.parent.mkdir(parents=True, exist_ok=True)
-    tmp_csv = out_csv.with_suffix(".csv.tmp")
+    tmp_csv = out_csv.with_name(out_csv.name + ".tmp")
     with open(tmp_csv, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     os.replace(tmp_csv, out_csv)
-    return rows
+
+
+def _rate(rows, engine, model, ranks, threads=1) -> dict[int, float]:
+    """atom-steps/s per repeat of one case (ok runs only: a failed case gives no number)."""
+    return {int(r["repeat"]): float(r["atom_steps_per_s"]) for r in rows
+            if r["engine"] == engine and r["rolling_model"] == model and int(r["mpi_ranks"]) == ranks
+            and int(r["omp_threads"]) == threads and r["status"] == "ok"}
+
+
+def _section(rows, engine, model, ranks, name="pair", threads=1) -> dict[int, float]:
+    """Seconds of one loop section per repeat of one case (ok runs only)."""
+    return {int(r["repeat"]): float(r[f"{name}_s"]) for r in rows
+            if r["engine"] == engine and r["rolling_model"] == model and int(r["mpi_ranks"]) == ranks
+            and int(r["omp_threads"]) == threads and r["status"] == "ok"}
+
+
+def _ratio(num: dict[int, float], den: dict[int, float]) -> np.ndarray:
+    """Ratios paired by repeat (same seed, same packing)."""
+    return np.array([num[k] / den[k] for k in sorted(num.keys() & den.keys())])
+
+
+def _fmt(values: np.ndarray, digits: int = 2) -> str:
+    if values.size == 0:
+        return "n/a"
+    med = float(np.median(values))
+    if values.size == 1:
+        return f"{med:.{digits}f}"
+    return f"{med:.{digits}f} ({values.min():.{digits}f} to {values.max():.{digits}f})"
+
+
+def summary_rows(rows: list[dict]) -> list[dict]:
+    """Per plugin law: rates, speed-up over the nearest native law, 2-rank scaling of both."""
+    out = []
+    for model, native_model in NATIVE_EQUIVALENT.items():
+        p1, p2 = _rate(rows, "plugin", model, 1), _rate(rows, "plugin", model, 2)
+        n1, n2 = _rate(rows, "native", native_model, 1), _rate(rows, "native", native_model, 2)
+        if not (p1 or n1):
+            continue
+        out.append({
+            "plugin_law": model, "native_law": native_model, "repeats": len(_ratio(p1, n1)),
+            "plugin_1rank": np.array(list(p1.values())) / 1e6, "native_1rank": np.array(list(n1.values())) / 1e6,
+            "speedup_1rank": _ratio(p1, n1), "speedup_2rank": _ratio(p2, n2),
+            "scaling_plugin": _ratio(p2, p1), "scaling_native": _ratio(n2, n1),
+            # the force loop alone (the part the engine is): 1-rank seconds over 2-rank seconds
+            "pair_scaling_plugin": _ratio(_section(rows, "plugin", model, 1), _section(rows, "plugin", model, 2)),
+            "pair_scaling_native": _ratio(_section(rows, "native", native_model, 1),
+                                          _section(rows, "native", native_model, 2)),
+            "scaling_difference": _ratio(p2, p1) - _ratio(n2, n1) if p1.keys() == n1.keys() == p2.keys() == n2.keys()
+            else np.array([]),
+        })
+    return out
+
+
+def summary_markdown(rows: list[dict], strain: float) -> str:
+    lines = [
+        f"# Engine benchmark: HSS shear stage ({strain:g} strain, N = {rows[0]['particles']})",
+        "",
+        "Median (min to max) over repeats; each repeat is a new packing (seed), and ratios pair runs "
+        "of the same seed. Rates in 1e6 atom-steps/s of the shear loop.",
+        "",
+        "| plugin law | native law | repeats | plugin, 1 rank | native, 1 rank | speed-up, 1 rank | "
+        "speed-up, 2 ranks | 2-rank scaling, plugin | 2-rank scaling, native | plugin - native scaling | "
+        "Pair scaling, plugin | Pair scaling, native |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for s in summary_rows(rows):
+        lines.append(
+            f"| {s['plugin_law']} | {s['native_law']} | {s['repeats']} | {_fmt(s['plugin_1rank'])} | "
+            f"{_fmt(s['native_1rank'])} | {_fmt(s['speedup_1rank'])} | {_fmt(s['speedup_2rank'])} | "
+            f"{_fmt(s['scaling_plugin'], 3)} | {_fmt(s['scaling_native'], 3)} | {_fmt(s['scaling_difference'], 3)} | "
+            f"{_fmt(s['pair_scaling_plugin'], 3)} | {_fmt(s['pair_scaling_native'], 3)} |")
+    failed = [r for r in rows if r["status"] != "ok"]
+    lines += ["", "Seconds per section of the shear loop (mean over ranks; median over repeats):", "",
+              "| engine | law | ranks x threads | " + " | ".join(SECTIONS) + " | loop |",
+              "|---|---|---|" + "---|" * (len(SECTIONS) + 1)]
+    keys = sorted({(r["engine"], r["rolling_model"], int(r["mpi_ranks"]), int(r["omp_threads"])) for r in rows})
+    for engine, model, ranks, threads in keys:
+        sel = [r for r in rows if (r["engine"], r["rolling_model"], int(r["mpi_ranks"]), int(r["omp_threads"]))
+               == (engine, model, ranks, threads) and r["status"] == "ok"]
+        if not sel:
+            continue
+        cells = [f"{np.median([float(r[f'{n.lower()}_s']) for r in sel]):.3f}" for n in SECTIONS]
+        loop = np.median([float(r["shear_loop_time_s"]) for r in sel])
+        lines.append(f"| {engine} | {model} | {ranks} x {threads} | " + " | ".join(cells) + f" | {loop:.3f} |")
+    if failed:
+        lines += ["", "Failed cases (no number taken from them): "
+                  + ", ".join(f"{r['engine']}-{r['rolling_model']} {r['mpi_ranks']}x{r['omp_threads']} "
+                              f"repeat {r['repeat']}: {r['status']}" for r in failed)]
+    return "\n".join(lines) + "\n"

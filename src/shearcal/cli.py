@@ -46,7 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
     p.add_argument("--config", required=True)
     p.add_argument("--out", required=True, help="CSV to write")
-    p.add_argument("--strain", type=float, default=0.1)
+    p.add_argument("--out-md", help="summary table (markdown) to write")
+    p.add_argument("--strain", type=float, help="default: the config's benchmark.strain")
+    p.add_argument("--repeats", type=int, help="default: the config's benchmark.repeats")
     args = parser.parse_args(argv)
     try:
         if args.command == "install-plugin":
@@ -121,7 +123,9 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "benchmark":
             from .benchmark import run_benchmarks
 
-            for row in run_benchmarks(load_config(args.config), Path(args.out), strain=args.strain):
+            out_md = Path(args.out_md) if args.out_md else None
+            for row in run_benchmarks(load_config(args.config), Path(args.out), strain=args.strain,
+                                      repeats=args.repeats, out_md=out_md):
                 print(row)
     except ConfigError as exc:
         print(f"shearcal: {exc}", file=sys.stderr)

@@ -34,11 +34,17 @@ def _g(x: float) -> str:
     return f"{x:.10g}"
 
 
+def restart_interval(s: HssSetup) -> int:
+    """Steps between the periodic restart files of a run: about 20 per run, on output steps."""
+    return s.output_every * max(1, math.ceil(s.shear_steps / s.output_every / 20))
+
+
 def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Path | None = None,
-                     upto_step: int | None = None) -> tuple[str, HssSetup]:
+                     upto_step: int | None = None, restart_every: int | None = None) -> tuple[str, HssSetup]:
     """LAMMPS input text of one HSS run (fresh, or resuming the shear from a restart file).
 
     ``upto_step``: shear only up to this step (one chunk of a chunked run); default the whole run.
+    ``restart_every``: steps between periodic restart files; default :func:`restart_interval`.
     """
     s = hss_setup(config, run)
     material = material_of(config, run)
@@ -59,25 +65,15 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
     # clipped at max_rate, written as fix deform "variable" styles. fix deform/pressure of
     # LAMMPS 22Jul2025 stores a strain rate in h_rate, which corrupts ghost velocities under
     # remap v (fixed upstream later): a sheared packing blew up within 250 steps with it.
-    # The pressure, raw rate and clipped rate of each step are held by fix ave/time (1 1 1, in
-    # this order, before fix deform). An equal-style variable is re-parsed at every reference
-    # (and a v_ reference passes through a %.15g string), so the six deform variables would
-    # re-evaluate the rate chain 18 times a step on every rank: ~10% of a plugin run, none of
-    # it parallel. f_ references are cached doubles.
+    # The rate and the six deform inputs come from the plugin's fix shearcal/pressure_rate
+    # (defined before fix deform, so it runs first each step) as internal variables. It does
+    # the operations of the equal-style chain it replaced (fix ave/time of the pressure,
+    # v_erate_raw, v_erate_p, v_dLd = ld - v_L0d + dt*ld*f_prate, v_rLd = ld*f_prate) in the
+    # same order, so the box follows bitwise the same path; re-parsing those formulas cost
+    # ~17 us a step on every rank, the same on 1 and 2 ranks (tests/test_pressure_rate.py).
     def control_vars(gain: float, max_rate: float) -> str:
-        return "\n".join([
-            "fix             pave all ave/time 1 1 1 c_stress[1] c_stress[2] c_stress[3]",
-            f"variable        erate_raw equal {_g(gain)}*((f_pave[1]+f_pave[2]+f_pave[3])/(3.0*{_g(pressure)})-1.0)",
-            "fix             praw all ave/time 1 1 1 v_erate_raw",
-            f"variable        erate_p equal ternary(f_praw>{_g(max_rate)},{_g(max_rate)},"
-            f"ternary(f_praw<-{_g(max_rate)},-{_g(max_rate)},f_praw))",
-            "fix             prate all ave/time 1 1 1 v_erate_p",
-            *[
-                f"variable        dL{d} equal l{d}-v_L0{d}+dt*l{d}*f_prate\n"
-                f"variable        rL{d} equal l{d}*f_prate"
-                for d in "xyz"
-            ],
-        ])
+        return (f"fix             prate all shearcal/pressure_rate c_stress {_g(pressure)} {_g(gain)} "
+                f"{_g(max_rate)} start L0x L0y L0z out dLx rLx dLy rLy dLz rLz")
 
     control = " ".join(f"{d} variable v_dL{d} v_rL{d}" for d in "xyz")
     # Compression: the gas is compressed at max_rate until P is within 20% of the objective,
@@ -126,8 +122,6 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
             f"run             {s.settle_steps}",
             "unfix           press",
             "unfix           prate",
-            "unfix           praw",
-            "unfix           pave",
         ])
         shear_start_block = "\n".join([
             "reset_timestep  0",
@@ -151,8 +145,11 @@ def render_hss_input(config: dict, run: dict, workdir: Path, *, resume_from: Pat
             mark_lengths,
         ])
         series_mode, run_upto = "append", "upto"
-    restart_every = s.output_every * max(1, math.ceil(s.shear_steps / s.output_every / 20))
-    plugin_block = f"plugin          load {plugin_library()}" if run["engine"] == "plugin" else ""
+    if restart_every is None:
+        restart_every = restart_interval(s)
+    # the plugin holds the pair style of the plugin engine and, for both engines, the pressure
+    # controller's fix
+    plugin_block = f"plugin          load {plugin_library()}"
     values = dict(
         plugin_block=plugin_block,
         pair_style=pair_style(run["engine"], contact["tangential_damping"]),

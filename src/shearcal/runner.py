@@ -35,6 +35,8 @@ class LammpsResult:
     last_loop_time: float = float("nan")  # s, the last run command (the shear stage)
     last_loop_atom_steps: float = 0.0
     pair_fraction: float = float("nan")
+    # s, mean over ranks per section of the last run's timing breakdown (Pair, Neigh, Comm, ...)
+    sections: dict[str, float] = field(default_factory=dict)
     cpu_time: float = float("nan")  # s, user + system of mpirun and its ranks
 
     @property
@@ -139,8 +141,21 @@ def run_lammps(
         steps=int(steps), atom_steps=atom_steps, ranks=ranks, output_tail=lines[-40:],
         last_loop_time=float(last.group(1)) if last else float("nan"),
         last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
-        pair_fraction=_last_pair_fraction(text), cpu_time=cpu,
+        pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu,
     )
+
+
+_SECTION_RE = re.compile(r"^(Pair|Neigh|Comm|Output|Modify|Other)\s*\|(.*)$", re.M)
+
+
+def _last_sections(text: str) -> dict[str, float]:
+    """Mean seconds over ranks per section of the last run's timing breakdown."""
+    out: dict[str, float] = {}
+    for m in _SECTION_RE.finditer(text):
+        cols = [c.strip() for c in m.group(2).split("|")]
+        # "min | avg | max | %varavg | %total"; Other has only its avg in the second column
+        out[m.group(1)] = float(cols[1])  # later runs overwrite earlier ones: the last remains
+    return out
 
 
 def _last_pair_fraction(text: str) -> float:

@@ -3,11 +3,13 @@
 
 
 rule benchmark_engines:
-    """atom-steps/s of native pair granular vs the granular/paper plugin, 1/2 ranks, OpenMP."""
+    """atom-steps/s of native pair granular vs the granular/paper plugin, 1/2 ranks, OpenMP;
+    strain and repeats from the config's benchmark section."""
     input:
         template="lammps_inputs/hss.in",
     output:
         csv=f"{RESULTS}/benchmark/engines.csv",
+        md=f"{RESULTS}/benchmark/engines.md",
     log:
         f"{LOGS}/benchmark/engines.log",
     benchmark:
@@ -15,7 +17,6 @@ rule benchmark_engines:
     params:
         python=PY,
         config_file=RESOLVED_CONFIG,
-        strain=CFG["benchmark"]["strain"],
     threads: 256  # capped by Snakemake at --cores: the benchmark runs alone
     priority: 10
     resources:
@@ -25,4 +26,4 @@ rule benchmark_engines:
         "../envs/shearcal.yaml"
     shell:
         "{params.python} -m shearcal benchmark --config {params.config_file} --out {output.csv} "
-        "--strain {params.strain} > {log} 2>&1"
+        "--out-md {output.md} > {log} 2>&1"

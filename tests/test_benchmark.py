@@ -1,0 +1,83 @@
+"""The engine benchmark's bookkeeping: timing breakdown parsing, pairing by seed, failed cases."""
+
+import copy
+
+import numpy as np
+import pytest
+
+from shearcal.benchmark import benchmark_config, real_restart_interval, summary_markdown, summary_rows
+from shearcal.config import read_yaml, resolve_hss_run, validate_config
+from shearcal.hss_setup import hss_setup
+from shearcal.runner import _last_pair_fraction, _last_sections
+from conftest import REPO
+
+# the tail of a 2-rank LAMMPS log: a compression run, then the shear run whose numbers count
+LOG = """
+Loop time of 1.5 on 2 procs for 100 steps with 4000 atoms
+Section |  min time  |  avg time  |  max time  |%varavg| %total
+Pair    | 1.0        | 1.1        | 1.2        |   0.0 | 70.00
+Neigh   | 0.1        | 0.1        | 0.1        |   0.0 | 10.00
+Comm    | 0.1        | 0.1        | 0.1        |   0.0 | 10.00
+Output  | 0.0        | 0.0        | 0.0        |   0.0 |  0.00
+Modify  | 0.1        | 0.1        | 0.1        |   0.0 | 10.00
+Other   |            | 0.1        |            |       |  0.00
+Loop time of 3.55822 on 2 procs for 12036 steps with 4000 atoms
+Section |  min time  |  avg time  |  max time  |%varavg| %total
+Pair    | 2.6416     | 2.6459     | 2.6503     |   0.1 | 74.36
+Neigh   | 0.039234   | 0.039396   | 0.039558   |   0.3 |  1.11
+Comm    | 0.31295    | 0.31434    | 0.31573    |   0.2 |  8.83
+Output  | 0.038549   | 0.038672   | 0.038795   |   0.0 |  1.09
+Modify  | 0.4463     | 0.45316    | 0.46002    |   1.0 | 12.74
+Other   |            | 0.06674    |            |       |  1.88
+"""
+
+
+def test_sections_are_those_of_the_last_run():
+    s = _last_sections(LOG)
+    assert s == pytest.approx({"Pair": 2.6459, "Neigh": 0.039396, "Comm": 0.31434, "Output": 0.038672,
+                               "Modify": 0.45316, "Other": 0.06674})
+    assert _last_pair_fraction(LOG) == pytest.approx(0.7436)
+    # the sections add up to the loop time (to the rounding of the log)
+    assert sum(s.values()) == pytest.approx(3.55822, rel=1e-3)
+
+
+def row(engine, model, ranks, repeat, rate, status="ok"):
+    return {"engine": engine, "rolling_model": model, "mpi_ranks": ranks, "omp_threads": 1, "repeat": repeat,
+            "particles": 4000, "status": status, "atom_steps_per_s": rate, "shear_loop_time_s": 1.0,
+            **{f"{n}_s": 0.1 for n in ("pair", "neigh", "comm", "output", "modify", "other")}}
+
+
+def test_ratios_pair_runs_of_the_same_seed_and_skip_failures():
+    rows = [
+        row("native", "none", 1, 0, 3.0e6), row("native", "none", 2, 0, 6.0e6),
+        row("plugin", "none", 1, 0, 7.0e6), row("plugin", "none", 2, 0, 12.6e6),
+        # repeat 1: a slower packing for both engines; paired, the scalings are 1.8 and 1.9
+        row("native", "none", 1, 1, 2.0e6), row("native", "none", 2, 1, 3.8e6),
+        row("plugin", "none", 1, 1, 5.0e6), row("plugin", "none", 2, 1, 9.0e6),
+        # a failed plugin 2-rank run in repeat 2 must not enter any ratio
+        row("native", "none", 1, 2, 3.0e6), row("native", "none", 2, 2, 6.0e6),
+        row("plugin", "none", 1, 2, 7.0e6), row("plugin", "none", 2, 2, float("nan"), status="failed"),
+    ]
+    (s,) = summary_rows(rows)
+    np.testing.assert_allclose(sorted(s["scaling_plugin"]), [1.8, 1.8])
+    np.testing.assert_allclose(sorted(s["scaling_native"]), [1.9, 2.0, 2.0])
+    np.testing.assert_allclose(sorted(s["speedup_1rank"]), [7 / 3, 7 / 3, 2.5])
+    # the difference needs all four cases of a repeat: not given when one failed
+    assert s["scaling_difference"].size == 0
+    md = summary_markdown(rows, 0.05)
+    assert "Failed cases" in md and "repeat 2: failed" in md
+    assert "| none | none | 3 |" in md
+
+
+def test_benchmark_keeps_the_real_runs_output_work_per_step():
+    cfg = read_yaml(REPO / "config" / "config.yaml")
+    cfg["hss"]["runs"] = [{}]  # the benchmark shortens the HSS defaults
+    cfg = validate_config(cfg)
+    real = hss_setup(cfg, resolve_hss_run(cfg, 0))
+    short = benchmark_config(copy.deepcopy(cfg), 0.05, seed_offset=2)
+    bench = hss_setup(short, resolve_hss_run(short, 0))
+    # the same output interval in steps (strain per step is the same), a new seed
+    assert bench.output_every == real.output_every
+    assert resolve_hss_run(short, 0)["seed"] == resolve_hss_run(cfg, 0)["seed"] + 2
+    # the real run's restart cadence: no periodic restart inside the short benchmark run
+    assert real_restart_interval(cfg) > bench.shear_steps
