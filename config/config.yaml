@@ -73,6 +73,14 @@ studies:
     base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0}
     vary:
       - [{timestep_fraction: 0.1}, {timestep_fraction: 0.25}, {timestep_fraction: 0.5}]
+  table4_particle_number_rolling:
+    base: {inertial_number: 3.0e-3, strain: 5.0, rolling_friction: 0.2}
+    vary:
+      - [{particles: 250}, {particles: 500}, {particles: 1000}, {particles: 2000}, {particles: 4000}]
+  timestep_rolling:
+    base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0, rolling_friction: 0.2}
+    vary:
+      - [{timestep_fraction: 0.1}, {timestep_fraction: 0.25}, {timestep_fraction: 0.5}]
   rolling_stiffness:             # sensitivity of mu* to the rolling stiffness mapping (EPSD)
     base: {particles: 1000, inertial_number: 3.0e-3, strain: 5.0, rolling_friction: 0.1}
     vary:
@@ -116,9 +124,9 @@ convergence:
   tolerance_mu_star: 0.01
   knobs:
     inertial_number: {study: table3_shear_rate, reference: min, also: {rolling: table3_shear_rate_rolling}}
-    particles: {study: table4_particle_number, reference: max}
+    particles: {study: table4_particle_number, reference: max, also: {rolling: table4_particle_number_rolling}}
     youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max, also: {rolling: table5_youngs_modulus_rolling}}
-    timestep_fraction: {study: timestep, reference: min}
+    timestep_fraction: {study: timestep, reference: min, also: {rolling: timestep_rolling}}
     rolling_stiffness_factor: {study: rolling_stiffness, reference: 1.0}
 runner:
   mpi_ranks: 2

@@ -99,6 +99,11 @@ def test_benchmark_table_has_every_case(smoke_tree):
     for r in rows:
         assert r["status"] == "ok"
         assert float(r["atom_steps_per_s"]) > 1e4
+        # the loop's sections were read from the log and add up to the loop time
+        sections = sum(float(r[f"{n}_s"]) for n in ("pair", "neigh", "comm", "output", "modify", "other"))
+        assert sections == pytest.approx(float(r["shear_loop_time_s"]), rel=0.02)
+    md = (smoke_tree / "results/smoke/benchmark/engines.md").read_text()
+    assert "| none | none | 1 |" in md and "| epsd | sds | 1 |" in md and "n/a" not in md
 
 
 def test_every_run_has_a_figure(smoke_tree):

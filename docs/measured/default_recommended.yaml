@@ -1,14 +1,14 @@
 settings:
   inertial_number: 0.003
-  particles: 2000
+  particles: 4000
   strain: 5.9
   timestep_fraction: 0.1
   youngs_modulus_Pa: 2500000000.0
-predicted_mu_star_error: 0.009717055553419193
-atom_steps: 7359992000.0
+predicted_mu_star_error: 0.007455137311490097
+atom_steps: 14719984000.0
 predicted_mu_star_error_by_case:
-  base: 0.009717055553419193
-  rolling: 0.007970514690063407
+  base: 0.007455137311490097
+  rolling: 0.005708596448134312
 adaptive_run_length:
 - sem_target: 0.005
   kind: target
@@ -40,6 +40,6 @@ adaptive_run_length:
   note: not reached within this run's 6.00 strain
 tolerance_mu_star: 0.01
 paper_atom_steps: 649968000000.0
-cheaper_than_paper_factor: 88.31096555539735
+cheaper_than_paper_factor: 44.15548277769867
 method: 'The speed/accuracy trade: error of mu* per knob against cost, and the cheapest
   safe settings.'
