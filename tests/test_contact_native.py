@@ -4,9 +4,7 @@ Two-sphere LAMMPS runs: a head-on Hertz collision (duration, restitution) and a 
 rolled at constant rate (EPSD-as-sds torque: slope k_r, cap mu_r r* F_n).
 """
 
-import math
 
-import numpy as np
 import pytest
 
 from shearcal import material as mat

@@ -7,9 +7,7 @@ raw `lmp` binary of the LAMMPS wheel is driven through subprocess.
 from __future__ import annotations
 
 import math
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -559,7 +557,7 @@ def test_pair_local_contact_data_reproduce_the_virial_pressure(tmp_path, plugin_
     # round-off; and the limits below then hold exactly, contact by contact.
     script = shear_script(packing_data, f"pair_style granular/paper tangential_damping no\n"
                           f"pair_coeff * * {E_MOD} {NU} 1.0 0.5 0.1 0.0 epsd", 600, "state.txt", plugin_so)
-    script += f"""
+    script += """
 compute pl all pair/local dist dx dy dz p1 p2 p3 p4
 compute prs all pressure NULL virial
 variable ptr equal c_prs[1]+c_prs[2]+c_prs[3]

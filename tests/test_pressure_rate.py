@@ -3,7 +3,6 @@ equal-style formula chain it replaced: the same run, compression and shear, bit 
 and 2 ranks; and its input errors."""
 
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest

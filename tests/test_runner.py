@@ -1,6 +1,5 @@
 """Failure detection: an unstable or failed LAMMPS run is recorded as such, never as a number."""
 
-import copy
 
 import pytest
 import xarray as xr

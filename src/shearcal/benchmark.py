@@ -15,13 +15,12 @@ machine with nothing else running.
 from __future__ import annotations
 
 import copy
-import csv
-import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from . import atomic
 from .config import resolve_hss_run, validate_config
 from .hss_setup import hss_setup
 from .render import render_hss_input, restart_interval
@@ -102,39 +101,15 @@ def run_benchmarks(config: dict, out_csv: Path, cases=DEFAULT_CASES, strain: flo
                 row = run_case(cfg, engine, model, ranks, threads,
                                Path(tmp) / f"{r}-{engine}-{model}-{ranks}x{threads}", restart_every=restart_every)
                 rows.append(dict(repeat=r, **row))
-    _write_csv(rows, Path(out_csv))
+    atomic.write_csv(out_csv, rows)
     if out_md is not None:
-        _atomic_write(Path(out_md), summary_markdown(rows, strain))
+        atomic.write_text(out_md, summary_markdown(rows, strain))
     return rows
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
-def _write_csv(rows: list[dict], out_csv: Path) -> None:
-    out_csv.parent.mkdir(parents=True, exist_ok=True)
-    tmp_csv = out_csv.with_name(out_csv.name + ".tmp")
-    with open(tmp_csv, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(tmp_csv, out_csv)
-
-
-def _rate(rows, engine, model, ranks, threads=1) -> dict[int, float]:
-    """atom-steps/s per repeat of one case (ok runs only: a failed case gives no number)."""
-    return {int(r["repeat"]): float(r["atom_steps_per_s"]) for r in rows
-            if r["engine"] == engine and r["rolling_model"] == model and int(r["mpi_ranks"]) == ranks
-            and int(r["omp_threads"]) == threads and r["status"] == "ok"}
-
-
-def _section(rows, engine, model, ranks, name="pair", threads=1) -> dict[int, float]:
-    """Seconds of one loop section per repeat of one case (ok runs only)."""
-    return {int(r["repeat"]): float(r[f"{name}_s"]) for r in rows
+def _per_repeat(rows, engine, model, ranks, column="atom_steps_per_s", threads=1) -> dict[int, float]:
+    """One column per repeat of one case, from ok runs only (a failed case gives no number)."""
+    return {int(r["repeat"]): float(r[column]) for r in rows
             if r["engine"] == engine and r["rolling_model"] == model and int(r["mpi_ranks"]) == ranks
             and int(r["omp_threads"]) == threads and r["status"] == "ok"}
 
@@ -157,8 +132,8 @@ def summary_rows(rows: list[dict]) -> list[dict]:
     """Per plugin law: rates, speed-up over the nearest native law, 2-rank scaling of both."""
     out = []
     for model, native_model in NATIVE_EQUIVALENT.items():
-        p1, p2 = _rate(rows, "plugin", model, 1), _rate(rows, "plugin", model, 2)
-        n1, n2 = _rate(rows, "native", native_model, 1), _rate(rows, "native", native_model, 2)
+        p1, p2 = _per_repeat(rows, "plugin", model, 1), _per_repeat(rows, "plugin", model, 2)
+        n1, n2 = _per_repeat(rows, "native", native_model, 1), _per_repeat(rows, "native", native_model, 2)
         if not (p1 or n1):
             continue
         out.append({
@@ -167,9 +142,10 @@ def summary_rows(rows: list[dict]) -> list[dict]:
             "speedup_1rank": _ratio(p1, n1), "speedup_2rank": _ratio(p2, n2),
             "scaling_plugin": _ratio(p2, p1), "scaling_native": _ratio(n2, n1),
             # the force loop alone (the part the engine is): 1-rank seconds over 2-rank seconds
-            "pair_scaling_plugin": _ratio(_section(rows, "plugin", model, 1), _section(rows, "plugin", model, 2)),
-            "pair_scaling_native": _ratio(_section(rows, "native", native_model, 1),
-                                          _section(rows, "native", native_model, 2)),
+            "pair_scaling_plugin": _ratio(_per_repeat(rows, "plugin", model, 1, "pair_s"),
+                                          _per_repeat(rows, "plugin", model, 2, "pair_s")),
+            "pair_scaling_native": _ratio(_per_repeat(rows, "native", native_model, 1, "pair_s"),
+                                          _per_repeat(rows, "native", native_model, 2, "pair_s")),
             "scaling_difference": _ratio(p2, p1) - _ratio(n2, n1) if p1.keys() == n1.keys() == p2.keys() == n2.keys()
             else np.array([]),
         })

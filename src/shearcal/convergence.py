@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from . import atomic
 from .config import merge_run
 from .hss_setup import hss_setup
 
@@ -234,9 +235,7 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
 
 def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
     """The adaptive run-length rule replayed on the long run: run_length.csv beside trade.csv."""
-    import csv
     import json
-    import os
     from pathlib import Path
 
     from . import run_length
@@ -249,22 +248,12 @@ def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
     tol = config["convergence"]["tolerance_mu_star"]
     rows = run_length.saving_table(ds, float(ds.attrs["derived_shear_rate"]), run["steady_strain_min"],
                                    run_length.chunk_strain(run), [tol / 2, tol / 4, tol / 8])
-    path = Path(out_csv).with_name("run_length.csv")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(str(path) + ".tmp", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(str(path) + ".tmp", path)
+    atomic.write_csv(Path(out_csv).with_name("run_length.csv"), rows)
     return [{k: (float(v) if isinstance(v, (int, float)) else v) for k, v in r.items()} for r in rows]
 
 
 def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, out_png) -> dict:
     """Knob tables from study summaries, the trade figure and recommended.yaml."""
-    import csv
-    import os
-    from pathlib import Path
-
     import yaml
 
     spec = config["convergence"]
@@ -285,20 +274,12 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
     best["paper_atom_steps"] = paper_cost(config)
     best["cheaper_than_paper_factor"] = best["paper_atom_steps"] / best["atom_steps"]
     best["method"] = __doc__.strip().splitlines()[0]
-    out_csv = Path(out_csv)
-    out_csv.parent.mkdir(parents=True, exist_ok=True)
-    with open(str(out_csv) + ".tmp", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["case", "knob", "setting", "mu_star_error", "error_se", "phi_error", "phi_error_se", "C_error",
-                    "C_error_se", "atom_steps", "is_reference"])
-        for case, case_knobs in [("base", knobs), *cases.items()]:
-            for pts in case_knobs.values():
-                for p in pts:
-                    w.writerow([case, p.knob, p.setting, p.error, p.error_se, p.phi_error, p.phi_error_se, p.C_error,
-                                p.C_error_se, p.atom_steps, p.is_reference])
-    os.replace(str(out_csv) + ".tmp", out_csv)
+    atomic.write_csv(out_csv, [
+        [case, p.knob, p.setting, p.error, p.error_se, p.phi_error, p.phi_error_se, p.C_error, p.C_error_se,
+         p.atom_steps, p.is_reference]
+        for case, case_knobs in [("base", knobs), *cases.items()] for pts in case_knobs.values() for p in pts
+    ], fieldnames=["case", "knob", "setting", "mu_star_error", "error_se", "phi_error", "phi_error_se", "C_error",
+                   "C_error_se", "atom_steps", "is_reference"])
     plot_trade(knobs, spec["tolerance_mu_star"], out_png, cases)
-    text = yaml.safe_dump(best, sort_keys=False)
-    Path(str(out_yaml) + ".tmp").write_text(text)
-    os.replace(str(out_yaml) + ".tmp", out_yaml)
+    atomic.write_text(out_yaml, yaml.safe_dump(best, sort_keys=False))
     return best

@@ -7,14 +7,12 @@ averaging window (a conservative stand-in for its standard error).
 
 from __future__ import annotations
 
-import csv
 import math
-import os
 from pathlib import Path
 
-import numpy as np
 import xarray as xr
 
+from . import atomic
 from .config import REPO_ROOT, read_yaml
 from .material import binary_collision_time, characteristic_velocity
 
@@ -153,22 +151,13 @@ MARKDOWN_COLUMNS = [
 
 def write_rows(rows: list[dict], csv_path: Path, md_path: Path, title: str, columns, footer: str = "") -> None:
     """A table as CSV (every field) and Markdown (the chosen columns), both written atomically."""
-    for path in (csv_path, md_path):
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(str(csv_path) + ".tmp")
-    with open(tmp, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["run"])
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(tmp, csv_path)
+    atomic.write_csv(csv_path, rows, fieldnames=None if rows else ["run"])
     lines = [f"# {title}", "", "| " + " | ".join(h for _, h in columns) + " |", "|" + "---|" * len(columns)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(k, "")) for k, _ in columns) + " |")
     if footer:
         lines += ["", footer]
-    tmp = Path(str(md_path) + ".tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    os.replace(tmp, md_path)
+    atomic.write_text(md_path, "\n".join(lines) + "\n")
 
 
 def write_table(rows: list[dict], csv_path: Path, md_path: Path, title: str) -> None:
