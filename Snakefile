@@ -4,7 +4,7 @@
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 import sys
 
-from shearcal.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, recommended_settings, resolve_hss_run,
+from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, recommended_settings, resolve_hss_run,
                              study_run_names, uses_recommended)
 from shearcal.workflow_support import load_workflow_config, write_resolved_config
 

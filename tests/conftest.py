@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from shearcal.config import read_yaml
-from shearcal.lammps_env import lammps_environment, lmp_binary
+from shearcal.core.config import read_yaml
+from shearcal.core.lammps_env import lammps_environment, lmp_binary
 
 REPO = Path(__file__).resolve().parents[1]
 # The project's own copy of the paper's tables (in the repo, so these tests never skip); the

@@ -4,7 +4,7 @@ import csv
 
 import pytest
 
-from shearcal import atomic
+from shearcal.core import atomic
 
 
 def test_csv_from_dicts_and_from_sequences(tmp_path):

@@ -5,10 +5,10 @@ import copy
 import numpy as np
 import pytest
 
-from shearcal.benchmark import benchmark_config, real_restart_interval, summary_markdown, summary_rows
-from shearcal.config import read_yaml, resolve_hss_run, validate_config
-from shearcal.hss_setup import hss_setup
-from shearcal.runner import _last_pair_fraction, _last_sections
+from shearcal.benchmark.engines import benchmark_config, real_restart_interval, summary_markdown, summary_rows
+from shearcal.core.config import read_yaml, resolve_hss_run, validate_config
+from shearcal.hss.setup import hss_setup
+from shearcal.core.runner import _last_pair_fraction, _last_sections
 from conftest import REPO
 
 # the tail of a 2-rank LAMMPS log: a compression run, then the shear run whose numbers count

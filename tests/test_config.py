@@ -4,7 +4,7 @@ import copy
 
 import pytest
 
-from shearcal.config import (
+from shearcal.core.config import (
     ConfigError, hss_run_name, hss_runs_by_name, load_config, parse_hss_run_name, read_yaml, validate_config,
 )
 from conftest import REPO
@@ -125,7 +125,7 @@ def test_runs_without_rolling_share_one_canonical_name(smoke):
 
 
 def test_study_is_the_product_of_its_axes(smoke):
-    from shearcal.config import study_runs
+    from shearcal.core.config import study_runs
 
     cfg = copy.deepcopy(smoke)
     cfg["convergence"] = {}  # the knobs name the studies replaced here
@@ -140,7 +140,7 @@ def test_study_is_the_product_of_its_axes(smoke):
 
 
 def test_study_on_recommended_settings_waits_for_them_then_uses_them():
-    from shearcal.config import RecommendationPending, study_run_names, study_runs
+    from shearcal.core.config import RecommendationPending, study_run_names, study_runs
 
     cfg = load_config(REPO / "config" / "smoke.yaml")
     assert cfg["studies"]["calibration_preview"]["settings"] == "recommended"

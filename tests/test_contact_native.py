@@ -7,8 +7,8 @@ rolled at constant rate (EPSD-as-sds torque: slope k_r, cap mu_r r* F_n).
 
 import pytest
 
-from shearcal import material as mat
-from shearcal.contact import epsd_as_sds, pair_coeff
+from shearcal.core import material as mat
+from shearcal.core.contact import epsd_as_sds, pair_coeff
 from conftest import run_lammps_script
 
 pytestmark = pytest.mark.lammps

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal.config import read_yaml, validate_config
-from shearcal.convergence import knob_points, recommend, shear_cost
+from shearcal.core.config import read_yaml, validate_config
+from shearcal.convergence.trade import knob_points, recommend, shear_cost
 from conftest import REPO
 
 
@@ -74,7 +74,7 @@ def test_tighter_tolerance_costs_more(cfg):
 
 def test_window_knob_from_a_synthetic_run(tmp_path):
     """A stationary series: shorter windows are unbiased, their error bars shrink with length."""
-    from shearcal.convergence import window_points
+    from shearcal.convergence.trade import window_points
 
     rng = np.random.default_rng(5)
     strain = np.linspace(0, 6, 1201)

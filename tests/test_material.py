@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from shearcal import material as mat
+from shearcal.core import material as mat
 
 GLASS = dict(poisson=0.3, density=2500.0, radius=250e-6, restitution=0.9)
 
@@ -71,7 +71,7 @@ def test_rayleigh_time_hand_number():
 def test_project_tables_agree_with_the_shared_transcription(paper):
     """data/reference is the project's copy; where shared/ sits beside the clone, it agrees."""
     from conftest import SHARED_REFERENCE
-    from shearcal.config import read_yaml
+    from shearcal.core.config import read_yaml
 
     if not SHARED_REFERENCE.exists():
         pytest.skip("no shared/ transcription beside this clone")

@@ -13,8 +13,8 @@ version: if an upgrade fixes the bug it will XPASS and fail, telling us to drop 
 import numpy as np
 import pytest
 
-from shearcal import material as mat
-from shearcal.contact import epsd_as_sds
+from shearcal.core import material as mat
+from shearcal.core.contact import epsd_as_sds
 from test_plugin import DIAM, E_MOD, NU, RHO, _crossing_run
 
 pytestmark = pytest.mark.lammps

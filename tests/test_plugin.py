@@ -15,7 +15,7 @@ import pytest
 
 pytestmark = pytest.mark.lammps
 
-from shearcal.lammps_env import build_plugin, lammps_environment, lmp_binary, mpirun_binary
+from shearcal.core.lammps_env import build_plugin, lammps_environment, lmp_binary, mpirun_binary
 
 LMP = lmp_binary()
 MPIRUN = mpirun_binary()

@@ -7,9 +7,9 @@ import re
 import numpy as np
 import pytest
 
-from shearcal.config import read_yaml, resolve_hss_run, validate_config
-from shearcal.render import render_hss_input
-from shearcal.runner import run_lammps
+from shearcal.core.config import read_yaml, resolve_hss_run, validate_config
+from shearcal.hss.render import render_hss_input
+from shearcal.core.runner import run_lammps
 from conftest import REPO
 
 pytestmark = pytest.mark.lammps
@@ -80,7 +80,7 @@ def test_controller_fix_gives_the_formula_chains_run_bit_for_bit(tmp_path, engin
 ])
 def test_controller_fix_input_errors(tmp_path, args, words):
     from test_plugin import HEADER, run_lmp
-    from shearcal.lammps_env import plugin_library
+    from shearcal.core.lammps_env import plugin_library
 
     script = HEADER + f"""
 boundary p p p

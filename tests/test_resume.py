@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal.config import hss_run_name, load_config, resolve_hss_run
-from shearcal.hss import run_hss
+from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
+from shearcal.hss.run import run_hss
 from conftest import REPO
 
 pytestmark = pytest.mark.lammps
@@ -53,7 +53,7 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
 def test_adaptive_run_stops_on_standard_error(tmp_path, monkeypatch):
     """A chunked run (adaptive_sem_target) shears 0.5 strain at a time from restart files and
     stops where shearcal.run_length says; replaying the rule on its own series agrees."""
-    from shearcal import run_length
+    from shearcal.hss import run_length
 
     monkeypatch.chdir(tmp_path)
     cfg = load_config(REPO / "config" / "smoke.yaml")

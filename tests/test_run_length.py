@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal import run_length
-from shearcal.stability import largest_stable_fractions
+from shearcal.hss import run_length
+from shearcal.studies.stability import largest_stable_fractions
 
 GD = 2.0  # 1/s
 
@@ -24,8 +24,8 @@ def white_noise_run(strain_end=11.0, d_strain=0.005, sigma=0.02, transient=0.8, 
 @pytest.fixture(autouse=True)
 def only_mu_star(monkeypatch):
     # the synthetic series carries mu* only; the rule itself only looks at mu*
-    import shearcal.run_length as rl
-    from shearcal import hss_output
+    import shearcal.hss.run_length as rl
+    from shearcal.hss import output as hss_output
 
     monkeypatch.setattr(hss_output, "SUMMARY_VARIABLES", {"mu_star": "mu*"})
     monkeypatch.setattr(rl, "steady_statistics", hss_output.steady_statistics)

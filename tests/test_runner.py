@@ -4,10 +4,10 @@
 import pytest
 import xarray as xr
 
-from shearcal.config import hss_runs_by_name, read_yaml, validate_config
-from shearcal.hss import run_hss
-from shearcal.runner import classify, run_lammps
-from shearcal.summary import summarize_runs
+from shearcal.core.config import hss_runs_by_name, read_yaml, validate_config
+from shearcal.hss.run import run_hss
+from shearcal.core.runner import classify, run_lammps
+from shearcal.hss.summary import summarize_runs
 from conftest import REPO
 
 pytestmark = pytest.mark.lammps

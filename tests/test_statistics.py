@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shearcal import statistics as st
+from shearcal.core import statistics as st
 
 
 def ar1(n, phi, sigma, rng):

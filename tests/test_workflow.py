@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal.config import hss_run_name, load_config, resolve_hss_run
-from shearcal.hss import run_hss
+from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
+from shearcal.hss.run import run_hss
 from conftest import REPO
 
 pytestmark = pytest.mark.lammps

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .config import ConfigError, load_config
+from shearcal.core.config import ConfigError, load_config
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,26 +52,26 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.command == "install-plugin":
-            from .lammps_env import install_plugin
+            from shearcal.core.lammps_env import install_plugin
 
             print(install_plugin())
         elif args.command == "validate":
             load_config(args.config)
             print(f"{args.config}: valid")
         elif args.command == "hss":
-            from .hss import run_hss
+            from shearcal.hss.run import run_hss
 
-            from .config import recommended_settings
+            from shearcal.core.config import recommended_settings
 
             run_hss(load_config(args.config), args.run, Path(args.out), Path(args.log), args.ranks,
                     recommended_settings(args.recommended))
         elif args.command == "summary":
-            from .summary import write_summary
+            from shearcal.hss.summary import write_summary
 
             ds = write_summary([Path(r) for r in args.runs], Path(args.out))
             print(ds[["status", "mu_star_mean", "mu_star_sem"]].to_dataframe().to_string())
             if args.out_md:
-                from .studies import write_rows
+                from shearcal.studies.tables import write_rows
 
                 rows = ds.to_dataframe().reset_index().to_dict("records")
                 cols = [("run", "run"), ("status", "status"), ("mu_star_mean", "mu* = tau/P"), ("mu_star_sem", "SE"),
@@ -84,21 +84,21 @@ def main(argv: list[str] | None = None) -> int:
                            "HSS runs: steady-state statistics", cols,
                            footer="SE: blocked standard error; +-: the paper's convention (std over the window).")
         elif args.command == "plot-hss":
-            from .plots import plot_hss_run
+            from shearcal.hss.plots import plot_hss_run
 
             plot_hss_run(Path(args.run_nc), Path(args.out_png))
         elif args.command == "study":
-            from .studies import study_table, write_table
-            from .summary import write_summary
+            from shearcal.studies.tables import study_table, write_table
+            from shearcal.hss.summary import write_summary
 
             cfg = load_config(args.config)
             ds = write_summary([Path(r) for r in args.runs], Path(args.out_nc))
             spec = cfg["studies"][args.study]
             title = f"Study {args.study} ({cfg['profile']} profile)"
             if spec["kind"] == "stability":
-                from .config import merge_run
-                from .stability import largest_stable_fractions, limits_text, plot_stability, stability_rows
-                from .studies import write_rows
+                from shearcal.core.config import merge_run
+                from shearcal.studies.stability import largest_stable_fractions, limits_text, plot_stability, stability_rows
+                from shearcal.studies.tables import write_rows
 
                 rows = stability_rows([Path(r) for r in args.runs], merge_run(cfg, spec.get("base", {})))
                 footer = (rows[0]["criterion"] + "\n\n" + limits_text(largest_stable_fractions(rows))) if rows else ""
@@ -108,20 +108,20 @@ def main(argv: list[str] | None = None) -> int:
                            footer=footer)
                 plot_stability(rows, Path(args.out_png))
             else:
-                from .plots import plot_study
+                from shearcal.hss.plots import plot_study
 
                 rows = study_table(ds, spec["compare_with"], cfg["material"])
                 write_table(rows, Path(args.out_csv), Path(args.out_md), title)
                 plot_study(rows, Path(args.out_png), title)
             print(Path(args.out_md).read_text())
         elif args.command == "convergence":
-            from .convergence import run_convergence
+            from shearcal.convergence.trade import run_convergence
 
             summaries = dict(item.split("=", 1) for item in args.summaries)
             best = run_convergence(load_config(args.config), summaries, args.out_yaml, args.out_csv, args.out_png)
             print(best)
         elif args.command == "benchmark":
-            from .benchmark import run_benchmarks
+            from shearcal.benchmark.engines import run_benchmarks
 
             out_md = Path(args.out_md) if args.out_md else None
             for row in run_benchmarks(load_config(args.config), Path(args.out), strain=args.strain,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-from .config import ConfigError, hss_runs_by_name, load_config
+from shearcal.core.config import ConfigError, hss_runs_by_name, load_config
 
 
 def _config_file(workflow) -> str:

@@ -15,15 +15,16 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from . import __version__
-from .config import REPO_ROOT, find_hss_run, recommended_settings
-from .hss_output import SERIES_COLUMNS, read_series, series_dataset, steady_statistics, write_netcdf_atomic, SUMMARY_VARIABLES
-from .hss_setup import hss_setup
-from .lammps_env import lammps_version
-from .render import render_hss_input
-from .runner import LammpsResult, run_lammps
-from . import run_length
-from . import statistics as st
+from shearcal import __version__
+from shearcal.core.config import REPO_ROOT, find_hss_run, recommended_settings
+from shearcal.hss.output import SERIES_COLUMNS, read_series, series_dataset, steady_statistics, SUMMARY_VARIABLES
+from shearcal.hss.setup import hss_setup
+from shearcal.core.lammps_env import lammps_version
+from shearcal.hss.render import render_hss_input
+from shearcal.core.runner import LammpsResult, run_lammps
+from shearcal.hss import run_length
+from shearcal.core import atomic
+from shearcal.core import statistics as st
 
 
 def git_commit() -> str:
@@ -103,7 +104,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
         ds.attrs["adaptive_stop_reason"] = decision.reason
         ds.attrs["adaptive_chunks"] = len(results)
         ds.attrs["adaptive_stop_mu_star_sem"] = decision.mu_star_sem  # blocks >= 0.2 strain (run_length)
-    write_netcdf_atomic(ds, out_nc)
+    atomic.write_netcdf(ds, out_nc)
     print(f"[{name}] status {ds.attrs['status']} {ds.attrs['status_reason']}".rstrip(), file=sys.stderr)
     return ds
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .material import Material, hertz_overlap, mean_contact_force
+from shearcal.core.material import Material, hertz_overlap, mean_contact_force
 
 # Packing used to estimate the mean contact force at P (Table 5, E = 0.25 GPa: phi, C).
 REFERENCE_PACKING = {"solid_fraction": 0.600, "coordination": 4.87}

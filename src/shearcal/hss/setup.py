@@ -9,9 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from . import material as mat
-from .config import rolling_stiffness_factor
-from .contact import REFERENCE_PACKING, epsd_as_sds
+from shearcal.core import material as mat
+from shearcal.core.config import rolling_stiffness_factor
+from shearcal.core.contact import REFERENCE_PACKING, epsd_as_sds
 
 
 def material_of(config: dict, run: dict) -> mat.Material:

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .lammps_env import lammps_environment, lmp_binary, mpirun_binary
+from shearcal.core.lammps_env import lammps_environment, lmp_binary, mpirun_binary
 
 _LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _STEP_RE = re.compile(r"^\s+(\d+)\s+[0-9.eE+-]+\s")

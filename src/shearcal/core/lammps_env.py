@@ -69,7 +69,7 @@ def lammps_headers_dir() -> Path:
     return lammps_package_dir() / "include" / "lammps"
 
 
-PLUGIN_DIR = Path(__file__).resolve().parents[1] / "lammps_plugins"
+PLUGIN_DIR = Path(__file__).resolve().parents[2] / "lammps_plugins"
 PLUGIN_NAME = "shearcal_granular.so"
 
 

@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import atomic
-from .config import resolve_hss_run, validate_config
-from .hss_setup import hss_setup
-from .render import render_hss_input, restart_interval
-from .runner import run_lammps
+from shearcal.core import atomic
+from shearcal.core.config import resolve_hss_run, validate_config
+from shearcal.hss.setup import hss_setup
+from shearcal.hss.render import render_hss_input, restart_interval
+from shearcal.core.runner import run_lammps
 
 # (engine, rolling model, MPI ranks, OpenMP threads)
 DEFAULT_CASES = [

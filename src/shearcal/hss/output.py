@@ -7,14 +7,12 @@ continuum mechanics). For v_x = gamma_dot z the resisting shear stress is tau_xz
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from . import statistics as st
+from shearcal.core import statistics as st
 
 SERIES_COLUMNS = [
     "time", "lx", "ly", "lz", "xz", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz",
@@ -121,20 +119,6 @@ def steady_statistics(ds: xr.Dataset, steady_strain_min: float) -> dict:
         out[f"{name}_sem"] = st.blocked_standard_error(x)
         out[f"{name}_std"] = float(np.std(x, ddof=1)) if len(x) > 1 else float("nan")
     return out
-
-
-def write_netcdf_atomic(ds: xr.Dataset, path: Path) -> None:
-    """Write to a temporary file beside ``path`` and rename: readers never see half a file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def json_attr(value) -> str:

@@ -16,7 +16,8 @@ import math
 import numpy as np
 import xarray as xr
 
-from .statistics import blocked_standard_error
+from shearcal.core import atomic
+from shearcal.core.statistics import blocked_standard_error
 
 CRITERION = (
     "unstable: fix halt (kinetic energy about the streaming profile or largest overlap past its bound), "
@@ -123,9 +124,6 @@ def limits_text(limits: list[dict]) -> str:
 
 
 def plot_stability(rows: list[dict], out_png) -> None:
-    import os
-    from pathlib import Path
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -143,8 +141,4 @@ def plot_stability(rows: list[dict], out_png) -> None:
         ax.scatter([], [], color=c, label=label)
     ax.legend(fontsize=8, loc="lower right")
     ax.set_title("HSS stability at the extremes (colour: classification)", fontsize=9)
-    out_png = Path(out_png)
-    tmp = out_png.with_name(f".{out_png.stem}.tmp.png")
-    fig.savefig(tmp, dpi=150)
-    plt.close(fig)
-    os.replace(tmp, out_png)
+    atomic.save_figure(fig, out_png)

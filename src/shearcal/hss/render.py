@@ -10,10 +10,10 @@ import math
 import string
 from pathlib import Path
 
-from .config import REPO_ROOT
-from .contact import pair_coeff, pair_style
-from .lammps_env import plugin_library
-from .hss_setup import HssSetup, hss_setup, material_of
+from shearcal.core.config import REPO_ROOT
+from shearcal.core.contact import pair_coeff, pair_style
+from shearcal.core.lammps_env import plugin_library
+from shearcal.hss.setup import HssSetup, hss_setup, material_of
 
 TEMPLATE_DIR = REPO_ROOT / "lammps_inputs"
 

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from . import statistics as st
-from .hss_output import steady_statistics
+from shearcal.core import statistics as st
+from shearcal.hss.output import steady_statistics
 
 
 # strain per chunk when a run sets adaptive_sem_target but not adaptive_chunk_strain (a schema

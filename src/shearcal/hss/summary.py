@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import statistics as st
-from .hss_output import SUMMARY_VARIABLES, write_netcdf_atomic
+from shearcal.core import atomic
+from shearcal.core import statistics as st
+from shearcal.hss.output import SUMMARY_VARIABLES
 
 RUN_LABELS = ("engine", "rolling_model")
 RUN_PARAMETERS = {
@@ -99,5 +100,5 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
 
 def write_summary(paths: list[Path], out: Path) -> xr.Dataset:
     ds = summarize_runs([Path(p) for p in paths])
-    write_netcdf_atomic(ds, out)
+    atomic.write_netcdf(ds, out)
     return ds

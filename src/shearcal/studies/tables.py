@@ -12,9 +12,9 @@ from pathlib import Path
 
 import xarray as xr
 
-from . import atomic
-from .config import REPO_ROOT, read_yaml
-from .material import binary_collision_time, characteristic_velocity
+from shearcal.core import atomic
+from shearcal.core.config import REPO_ROOT, read_yaml
+from shearcal.core.material import binary_collision_time, characteristic_velocity
 
 PAPER_TABLES = REPO_ROOT / "data" / "reference" / "angus2020_tables.yaml"
 # Table 7 columns (rolling model, eta_r); a mu_r = 0 run (model none) stands for every column.

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from . import atomic
-from .config import merge_run
-from .hss_setup import hss_setup
+from shearcal.core import atomic
+from shearcal.core.config import merge_run
+from shearcal.hss.setup import hss_setup
 
 # study summary variable holding each knob's setting
 KNOB_COLUMNS = {
@@ -93,7 +93,7 @@ def window_points(run_nc, windows=(0.5, 1.0, 2.0, 3.0)) -> list[KnobPoint]:
     a short window cannot estimate its own SE (its blocks would be shorter than the
     correlation strain of mu*, see shearcal.statistics).
     """
-    from .statistics import strain_blocked_standard_error
+    from shearcal.core.statistics import strain_blocked_standard_error
 
     with xr.open_dataset(run_nc) as ds:
         ds = ds.load()
@@ -172,11 +172,11 @@ def recommend(config: dict, knobs: dict[str, list[KnobPoint]], tolerance: float,
 def paper_cost(config: dict) -> float:
     """Atom-steps of one HSS run at the paper's settings (gamma_dot 0.0252 1/s, N 4000, E 0.25 GPa,
     dt = 2% t_bc, 11 strain), evaluated with this config's material."""
-    from .material import inertial_number
+    from shearcal.core.material import inertial_number
 
     run = merge_run(config, {"particles": 4000, "youngs_modulus_Pa": 2.5e8, "strain": 11.0,
                              "timestep_rule": "t_bc", "timestep_fraction": 0.02})
-    from .hss_setup import material_of
+    from shearcal.hss.setup import material_of
 
     m = material_of(config, run)
     run["inertial_number"] = inertial_number(0.0252, m.mass, m.diameter, run["pressure_Pa"])
@@ -186,9 +186,6 @@ def paper_cost(config: dict) -> float:
 
 def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
                cases: dict[str, dict[str, list[KnobPoint]]] | None = None) -> None:
-    import os
-    from pathlib import Path
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -226,11 +223,7 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
                 ax.set_xlabel(f"{name} [1]" if name in LAW_KNOBS else "cost [atom-steps of shear]")
             if col == 0:
                 ax.set_ylabel(label)
-    out_png = Path(out_png)
-    tmp = out_png.with_name(f".{out_png.stem}.tmp.png")
-    fig.savefig(tmp, dpi=150)
-    plt.close(fig)
-    os.replace(tmp, out_png)
+    atomic.save_figure(fig, out_png)
 
 
 def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
@@ -238,7 +231,7 @@ def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
     import json
     from pathlib import Path
 
-    from . import run_length
+    from shearcal.hss import run_length
 
     with xr.open_dataset(run_nc) as ds:
         ds = ds.load()

@@ -1,0 +1,75 @@
+"""Atomic writes of every output (text, CSV, netCDF, PNG): a temporary file beside the target,
+then a rename, so that a reader (or an interrupted run) never sees half a file.
+
+Outputs get mode 0644 (what a plain ``open`` gives under the usual umask): ``mkstemp``'s
+temporary files are 0600, and a rename would carry that mode to the result.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+OUTPUT_MODE = 0o644
+
+
+@contextlib.contextmanager
+def atomic_path(path, suffix: str = ".tmp") -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success rename it onto ``path`` (mode 0644).
+
+    The suffix is kept so that writers that pick a format by extension (matplotlib) still can.
+    On an exception the temporary file is removed and ``path`` is left as it was.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, OUTPUT_MODE)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_text(path, text: str) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+
+
+def write_csv(path, rows, fieldnames=None) -> None:
+    """``rows``: dicts (``fieldnames`` default: the first row's keys) or, with ``fieldnames``
+    given, dicts or sequences in that column order."""
+    rows = list(rows)
+    names = list(fieldnames) if fieldnames is not None else (list(rows[0]) if rows else [])
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        if rows and not isinstance(rows[0], dict):
+            w = csv.writer(fh)
+            w.writerow(names)
+            w.writerows(rows)
+        else:
+            w = csv.DictWriter(fh, fieldnames=names)
+            w.writeheader()
+            w.writerows(rows)
+
+
+def write_netcdf(ds, path) -> None:
+    """An xarray Dataset to netCDF-4."""
+    with atomic_path(path, suffix=".nc") as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4")
+
+
+def save_figure(fig, path, dpi: int = 150) -> None:
+    """A matplotlib figure to ``path`` (format from its extension); the figure is closed."""
+    import matplotlib.pyplot as plt
+
+    try:
+        with atomic_path(path, suffix=Path(path).suffix) as tmp:
+            fig.savefig(tmp, dpi=dpi)
+    finally:
+        plt.close(fig)
