@@ -27,7 +27,7 @@ all: setup
 	$(VENV)/bin/snakemake --cores $(CORES) all
 
 test: setup
-	$(VENV)/bin/pytest -m "not slow"
+	$(VENV)/bin/pytest
 
 smoke: setup
 	$(VENV)/bin/snakemake --cores $(CORES) all --configfile config/smoke.yaml

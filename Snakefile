@@ -1,29 +1,48 @@
 # shearcal: calibrate DEM friction against shear-cell experiments (Angus et al. 2020).
-#   snakemake --cores 2 all                                   default profile (config/config.yaml)
-#   snakemake --cores 2 all --configfile config/smoke.yaml    CI-sized smoke profile
+#   snakemake --cores 2 all                                           default profile
+#   snakemake --cores 2 all --configfile config/smoke.yaml            smoke overlay (CI-sized)
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
+# Put targets BEFORE --configfile: it takes every word after it as a config file.
+# Stage targets: hss_runs, studies, trade, benchmarks (and all). docs/architecture.md has the map.
+import os
 import sys
 
-from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, recommended_settings, resolve_hss_run,
-                             study_run_names, uses_recommended)
-from shearcal.workflow_support import load_workflow_config, write_resolved_config
+from shearcal.hss.render import HSS_STAGES
+from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, recommended_settings, resolve_hss_run,
+                                  study_run_names, uses_recommended)
+from shearcal.workflow_support import (as_json, benchmark_settings, convergence_settings, hss_settings,
+                                       load_workflow_config, study_settings, unreadable_outputs)
 
-# The interpreter running Snakemake (the project venv) runs the rules too.
-PY = sys.executable
-
+# The base of every profile; overlays (--configfile) and --config are layered on it in
+# Snakemake's order by load_workflow_config, which reads and validates them itself.
 configfile: "config/config.yaml"
 
 
-CONFIG_FILE, CFG, HSS_RUNS = load_workflow_config(workflow)
-# Each profile writes its own tree, so smoke, default and paper results never mix.
+report: "workflow/report/workflow.rst"
+
+
+envvars:
+    "PATH",
+
+
+CFG = load_workflow_config(workflow)
+# The interpreter running Snakemake (the project venv) runs the rules' `python` too.
+os.environ["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), os.environ.get("PATH", "")])
+# Each profile writes its own tree, so smoke, default, paper and a user's results never mix.
 PROFILE = CFG["profile"]
 RESULTS = f"results/{PROFILE}"
 LOGS = f"logs/{PROFILE}"
 BENCH = f"benchmarks/{PROFILE}"
-RESOLVED_CONFIG = write_resolved_config(CFG, f"{RESULTS}/config.resolved.yaml")
 # The runs listed under hss.runs (studies add theirs through their own tables).
 HSS_RUN_LIST_ORDERED = [hss_run_name(resolve_hss_run(CFG, i)) for i in range(len(CFG["hss"]["runs"]))]
 HSS_RUN_LIST = sorted(set(HSS_RUN_LIST_ORDERED))
+
+# An existing output that cannot be read (truncated, corrupt) would never be remade by
+# Snakemake, which only sees that it exists: say so, with the fix, before anything runs.
+_BAD = unreadable_outputs(f"{RESULTS}/hss/{d}/run.nc" for d in (os.listdir(f"{RESULTS}/hss") if os.path.isdir(f"{RESULTS}/hss") else []))
+if _BAD:
+    raise SystemExit("shearcal: unreadable outputs (truncated or corrupt), which Snakemake would keep: "
+                     + " ".join(_BAD) + f" -- remove them (rm {' '.join(_BAD)}) and run again: they are remade")
 
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,
@@ -40,10 +59,10 @@ include: "workflow/rules/convergence.smk"
 rule all:
     default_target: True
     input:
-        f"{RESULTS}/hss/summary.nc",
-        expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=sorted(HSS_RUNS)),
+        rules.hss_runs.input,
+        # a figure of every run, studies' runs included
+        expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=sorted(hss_runs_by_name(CFG))),
         recommended_run_figures,
-        f"{RESULTS}/benchmark/engines.csv",
-        f"{RESULTS}/benchmark/engines.md",
-        expand(f"{RESULTS}/studies/{{study}}/{{file}}", study=sorted(CFG["studies"]), file=["table.md", "figure.png"]),
-        [f"{RESULTS}/convergence/recommended.yaml"] if CFG["convergence"]["knobs"] else [],
+        rules.benchmarks.input,
+        rules.studies.input,
+        rules.trade.input,

@@ -1,4 +1,6 @@
 # Default profile: meaningful results on one 2-core machine (see README for measured costs).
+# The base of every profile: config/smoke.yaml, config/paper.yaml and a user's own file are
+# overlays on it (snakemake --configfile OVERLAY; rules in shearcal.core.config.merge_layers).
 profile: default
 material:                       # paper Table 2 (glass beads); E from Table 5's chosen value
   youngs_modulus_Pa: 2.5e8
@@ -99,7 +101,7 @@ studies:
       - [{sliding_friction: 0.25, rolling_friction: 0.0}, {sliding_friction: 0.25, rolling_friction: 0.2}]
   stability:
     kind: stability
-    base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3}
+    base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3, unvalidated_numerics: true}
     vary:
       - [{timestep_rule: t_bc, timestep_fraction: 0.01}, {timestep_rule: t_bc, timestep_fraction: 0.02},
          {timestep_rule: t_bc, timestep_fraction: 0.05}, {timestep_rule: t_bc, timestep_fraction: 0.1},
@@ -111,7 +113,7 @@ studies:
          {engine: native, rolling_model: sds, rolling_friction: 0.2}]
   stability_timestep_E:         # the largest stable time step for each E (Rayleigh fractions)
     kind: stability
-    base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3}
+    base: {particles: 300, inertial_number: 1.0e-2, strain: 1.0, steady_strain_min: 0.3, unvalidated_numerics: true}
     vary:
       - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9},
          {youngs_modulus_Pa: 2.5e10}]

@@ -1,34 +1,20 @@
-# Paper profile: Angus et al. (2020) exact HSS settings (cluster scale: ~1.6e8 steps per run).
+# Paper profile: an overlay on config/config.yaml with Angus et al. (2020)'s exact HSS settings
+# (cluster scale: ~1.6e8 steps per run). Overlay rules: see config/smoke.yaml.
 profile: paper
-material:
-  youngs_modulus_Pa: 2.5e8
-  poisson_ratio: 0.3
-  restitution: 0.9
-  density_kg_m3: 2500.0
-  diameter_m: 5.0e-4
-contact:
-  rolling_stiffness_factor: 1.0
-  tangential_damping: paper
 hss:
   defaults:
-    engine: plugin              # shearcal granular/paper: the paper's Hertz-Mindlin + EPSD
-    rolling_model: epsd
-    rolling_damping_eta_r: 0.3
-    sliding_friction: 0.25
-    rolling_friction: 0.0
     particles: 4000
-    pressure_Pa: 5000.0
     # gamma_dot = 0.0252 1/s: I = 6.447e-6 with d_p (eq 27 as written; 9.12e-6 with r_p, Table 3)
     inertial_number: 6.446958e-6
     strain: 11.0
     steady_strain_min: 2.0
     output_interval_strain: 0.01
-    initial_solid_fraction: 0.2
     compression_strain_rate: 50.0
-    pressure_gain: 0.3
     timestep_rule: t_bc
     timestep_fraction: 0.02
-    seed: 4242
+    # the paper's dt is 0.62 Rayleigh times at E = 0.25 GPa, beyond the 0.5 our time-step study
+    # validated: reproduced as published, marked numerics_validated = 0
+    unvalidated_numerics: true
   runs:
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.2}
@@ -54,9 +40,23 @@ studies:
     compare_with: table5_youngs_modulus
     vary:
       - [{youngs_modulus_Pa: 2.5e7}, {youngs_modulus_Pa: 2.5e8}, {youngs_modulus_Pa: 2.5e9}]
+  # the default profile's studies that the paper profile does not run
+  table3_shear_rate_rolling: null
+  table5_youngs_modulus_rolling: null
+  timestep: null
+  table4_particle_number_rolling: null
+  timestep_rolling: null
+  rolling_stiffness: null
+  table7_rolling_models: null
+  recommended_check: null
+  stability: null
+  stability_timestep_E: null
+benchmark: null
 convergence:
   tolerance_mu_star: 0.01
   knobs:
     inertial_number: {study: table3_shear_rate, reference: min}
     particles: {study: table4_particle_number, reference: max}
     youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
+    timestep_fraction: null
+    rolling_stiffness_factor: null

@@ -9,8 +9,10 @@ required: [profile, material, contact, hss, runner]
 properties:
   profile:
     type: string
-    enum: [smoke, default, paper]
-    description: Name of the profile (smoke = CI-sized, default = one 2-core machine, paper = cluster).
+    pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
+    description: >
+      Name of the profile: names the results folder results/<profile>/ (shipped: default,
+      smoke, paper; a user's overlay names its own). Letters, digits, '_', '.', '-'.
 
   material:
     type: object
@@ -18,11 +20,11 @@ properties:
     description: Particle material (paper Table 2, glass beads).
     required: [youngs_modulus_Pa, poisson_ratio, restitution, density_kg_m3, diameter_m]
     properties:
-      youngs_modulus_Pa: {type: number, exclusiveMinimum: 0, description: "Young's modulus E [Pa], > 0"}
+      youngs_modulus_Pa: {type: number, exclusiveMinimum: 0, maximum: 1.0e+13, description: "Young's modulus E [Pa], > 0 and <= 1e13 (diamond: 1.2e12)"}
       poisson_ratio: {type: number, exclusiveMinimum: -1, exclusiveMaximum: 0.5, description: "Poisson's ratio nu [1], in (-1, 0.5)"}
       restitution: {type: number, exclusiveMinimum: 0, maximum: 1, description: "normal coefficient of restitution e [1], in (0, 1]"}
-      density_kg_m3: {type: number, exclusiveMinimum: 0, description: "particle density rho [kg/m3], > 0"}
-      diameter_m: {type: number, exclusiveMinimum: 0, description: "particle diameter d_p [m], > 0 (monodisperse)"}
+      density_kg_m3: {type: number, exclusiveMinimum: 0, maximum: 1.0e+5, description: "particle density rho [kg/m3], > 0 and <= 1e5 (osmium: 2.26e4)"}
+      diameter_m: {type: number, exclusiveMinimum: 0, maximum: 10.0, description: "particle diameter d_p [m], > 0 and <= 10 (monodisperse)"}
 
   contact:
     type: object
@@ -227,7 +229,8 @@ $defs:
     youngs_modulus_Pa:
       type: number
       exclusiveMinimum: 0
-      description: "Young's modulus E [Pa] for this run (overrides material.youngs_modulus_Pa)"
+      maximum: 1.0e+13
+      description: "Young's modulus E [Pa] for this run (overrides material.youngs_modulus_Pa), in (0, 1e13]"
     particles:
       type: integer
       minimum: 100
@@ -238,7 +241,8 @@ $defs:
     pressure_Pa:
       type: number
       exclusiveMinimum: 0
-      description: "objective mean pressure P_objective = Tr(sigma)/3 [Pa] (eq 26), > 0"
+      maximum: 1.0e+9
+      description: "objective mean pressure P_objective = Tr(sigma)/3 [Pa] (eq 26), in (0, 1e9]"
     inertial_number:
       type: number
       exclusiveMinimum: 0
@@ -303,6 +307,13 @@ $defs:
       exclusiveMinimum: 0
       maximum: 1
       description: "time step as a fraction of the reference time [1] (paper: 0.02 of t_bc)"
+    unvalidated_numerics:
+      type: boolean
+      description: >
+        allow numerics outside the range the convergence studies validated (time step above
+        0.5 Rayleigh times, fewer than 250 particles: shearcal.core.config.unvalidated_numerics);
+        such runs are marked numerics_validated = 0 in run.nc and every table. Not part of the
+        run's name or identity. Default: false (such a run is refused before any simulation).
     seed:
       type: integer
       minimum: 1

@@ -1,32 +1,17 @@
-# Smoke profile: tiny systems, the whole DAG in a few minutes (CI). Numbers are not physics-grade.
+# Smoke profile: an overlay on config/config.yaml (the default profile) with tiny systems, so
+# that the whole DAG runs in minutes (CI). Numbers are not physics-grade.
+# Overlay rules (shearcal.core.config.merge_layers): mappings merge key by key, lists replace,
+# a study or a convergence knob is replaced whole, and null removes a key.
 profile: smoke
-material:
-  youngs_modulus_Pa: 2.5e8
-  poisson_ratio: 0.3
-  restitution: 0.9
-  density_kg_m3: 2500.0
-  diameter_m: 5.0e-4
 contact:
-  tangential_damping: paper
+  rolling_stiffness_factor: null   # the schema's default (1.0)
 hss:
   defaults:
-    engine: plugin              # shearcal granular/paper: the paper's Hertz-Mindlin + EPSD
-    rolling_model: epsd
-    rolling_damping_eta_r: 0.3
-    sliding_friction: 0.25
-    rolling_friction: 0.0
     particles: 300
-    pressure_Pa: 5000.0
     inertial_number: 1.0e-2
     strain: 1.5
     steady_strain_min: 0.5
     output_interval_strain: 0.01
-    initial_solid_fraction: 0.2
-    compression_strain_rate: 2.0
-    pressure_gain: 0.3
-    timestep_rule: rayleigh
-    timestep_fraction: 0.25
-    seed: 4242
   runs:
     # the first run is also the averaging-window knob's long run: >= 1.6 strain of steady window
     - {sliding_friction: 0.25, rolling_friction: 0.0, strain: 2.5}
@@ -40,6 +25,7 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
       - [{inertial_number: 3.0e-3}, {inertial_number: 1.0e-2}, {inertial_number: 3.0e-2}]
   table4_particle_number:
     compare_with: table4_particle_number
+    base: {unvalidated_numerics: true}   # N = 200 is below the validated 250
     vary:
       - [{particles: 200}, {particles: 300}, {particles: 500}]
   table5_youngs_modulus:
@@ -69,13 +55,21 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
       - [{rolling_friction: 0.0}, {rolling_friction: 0.1}]
   stability:                    # deliberately hard cases on a tiny box
     kind: stability
-    base: {particles: 200, strain: 1.0, steady_strain_min: 0.3}
+    base: {particles: 200, strain: 1.0, steady_strain_min: 0.3, unvalidated_numerics: true}
     vary:
       - [{timestep_rule: rayleigh, timestep_fraction: 0.05}, {timestep_rule: rayleigh, timestep_fraction: 0.5},
          {timestep_rule: t_bc, timestep_fraction: 0.02}, {timestep_rule: t_bc, timestep_fraction: 0.5},
          {sliding_friction: 1.0}, {rolling_friction: 0.5}, {inertial_number: 0.1}]
+  # the default profile's studies that the smoke profile does not run
+  table3_shear_rate_rolling: null
+  table4_particle_number_rolling: null
+  timestep: null
+  timestep_rolling: null
+  recommended_check: null
+  stability_timestep_E: null
 benchmark:
   strain: 0.2
+  repeats: 1
 convergence:
   tolerance_mu_star: 0.01
   knobs:
@@ -83,6 +77,7 @@ convergence:
     particles: {study: table4_particle_number, reference: max}
     youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max, also: {rolling: table5_youngs_modulus_rolling}}
     rolling_stiffness_factor: {study: rolling_stiffness, reference: 1.0}
+    timestep_fraction: null
 runner:
   mpi_ranks: 1
   progress_every_s: 10

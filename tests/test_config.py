@@ -5,14 +5,14 @@ import copy
 import pytest
 
 from shearcal.core.config import (
-    ConfigError, hss_run_name, hss_runs_by_name, load_config, parse_hss_run_name, read_yaml, validate_config,
+    ConfigError, hss_run_name, hss_runs_by_name, layered_config, load_config, parse_hss_run_name, read_yaml, validate_config,
 )
 from conftest import REPO
 
 
 @pytest.fixture
 def smoke():
-    return read_yaml(REPO / "config" / "smoke.yaml")
+    return layered_config(REPO / "config" / "smoke.yaml")
 
 
 @pytest.mark.parametrize("profile", ["config.yaml", "smoke.yaml", "paper.yaml"])
@@ -129,12 +129,12 @@ def test_study_is_the_product_of_its_axes(smoke):
 
     cfg = copy.deepcopy(smoke)
     cfg["convergence"] = {}  # the knobs name the studies replaced here
-    cfg["studies"] = {"grid": {"base": {"particles": 200},
+    cfg["studies"] = {"grid": {"base": {"particles": 300},
                                "vary": [[{"sliding_friction": 0.15}, {"sliding_friction": 0.45}],
                                         [{"rolling_friction": 0.05}, {"rolling_friction": 0.1}, {"rolling_friction": 0.15}]]}}
     cfg = validate_config(cfg)
     runs = study_runs(cfg, "grid")
-    assert len(runs) == 6 and all(r["particles"] == 200 for r in runs)
+    assert len(runs) == 6 and all(r["particles"] == 300 for r in runs)
     assert {(r["sliding_friction"], r["rolling_friction"]) for r in runs} == {
         (m, r) for m in (0.15, 0.45) for r in (0.05, 0.1, 0.15)}
 

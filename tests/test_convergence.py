@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal.core.config import read_yaml, validate_config
+from shearcal.core.config import layered_config, read_yaml, validate_config
 from shearcal.convergence.trade import knob_points, recommend, shear_cost
 from conftest import REPO
 
@@ -25,7 +25,7 @@ def synthetic_summary(column, settings, mu, se=0.001, status=None):
 
 @pytest.fixture
 def cfg():
-    c = read_yaml(REPO / "config" / "smoke.yaml")
+    c = layered_config(REPO / "config" / "smoke.yaml")
     c["studies"], c["convergence"] = {}, {}  # knobs come from the synthetic summaries
     return validate_config(c)
 

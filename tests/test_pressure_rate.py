@@ -7,7 +7,7 @@ import re
 import numpy as np
 import pytest
 
-from shearcal.core.config import read_yaml, resolve_hss_run, validate_config
+from shearcal.core.config import layered_config, read_yaml, resolve_hss_run, validate_config
 from shearcal.hss.render import render_hss_input
 from shearcal.core.runner import run_lammps
 from conftest import REPO
@@ -35,7 +35,7 @@ def formula_chain(m: re.Match) -> str:
 
 
 def small_run(engine: str):
-    cfg = read_yaml(REPO / "config" / "smoke.yaml")
+    cfg = layered_config(REPO / "config" / "smoke.yaml")
     cfg["hss"]["defaults"].update(particles=300, strain=0.6, steady_strain_min=0.2)
     cfg["hss"]["runs"] = [{}]
     cfg["studies"], cfg["convergence"] = {}, {}

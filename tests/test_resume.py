@@ -13,7 +13,7 @@ import pytest
 import xarray as xr
 
 from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
-from shearcal.hss.run import run_hss
+from shearcal.hss.run import run_hss, settings_for
 from conftest import REPO
 
 pytestmark = pytest.mark.lammps
@@ -38,7 +38,7 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
     proc.wait()
     assert not out.exists()  # killed before the end: no run.nc, no half-written file
 
-    ds = run_hss(cfg, name, out, Path("log2.lammps"), ranks=1)
+    ds = run_hss(settings_for(cfg, name), name, out, Path("log2.lammps"), ranks=1)
     assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
     assert "read_restart" in ds.attrs["lammps_input"]
     t = ds["time"].values
@@ -50,35 +50,35 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
     assert xr.open_dataset(out).attrs["status"] == "ok"
 
 
-def test_adaptive_run_stops_on_standard_error(tmp_path, monkeypatch):
+@pytest.mark.parametrize("target, stops_early", [(1.0, True), (1e-6, False)])
+def test_adaptive_run_stops_on_standard_error(tmp_path, monkeypatch, target, stops_early):
     """A chunked run (adaptive_sem_target) shears 0.5 strain at a time from restart files and
-    stops where shearcal.run_length says; replaying the rule on its own series agrees."""
+    stops where shearcal.hss.run_length says: a loose target at the first chunk whose window can
+    hold the blocks, an unreachable one at the maximum strain; replaying the rule agrees."""
     from shearcal.hss import run_length
 
     monkeypatch.chdir(tmp_path)
     cfg = load_config(REPO / "config" / "smoke.yaml")
     index = next(i for i, r in enumerate(cfg["hss"]["runs"]) if "adaptive_sem_target" in r)
-    run = resolve_hss_run(cfg, index)
+    cfg["hss"]["runs"] = [dict(cfg["hss"]["runs"][index], adaptive_sem_target=target)]
+    run = resolve_hss_run(cfg, 0)
     name = hss_run_name(run)
-    ds = run_hss(cfg, name, Path(name) / "run.nc", Path("log.lammps"), ranks=1)
+    ds = run_hss(settings_for(cfg, name), name, Path(name) / "run.nc", Path("log.lammps"), ranks=1)
     assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
     chunks = int(ds.attrs["adaptive_chunks"])
     gd = float(ds.attrs["derived_shear_rate"])
     strain_end = float(ds["time"].values[-1]) * gd  # nominal strain, gamma_dot t
-    chunk, start = run["adaptive_chunk_strain"] if "adaptive_chunk_strain" in run else 0.5, run["steady_strain_min"]
+    chunk, start = run.get("adaptive_chunk_strain", 0.5), run["steady_strain_min"]
     assert chunks >= 2  # the first chunk (to 1.0 strain) cannot hold a 0.5-strain steady window
     assert strain_end == pytest.approx(min(start + chunk * chunks, run["strain"]), abs=0.011)
     t = ds["time"].values
     assert np.all(np.diff(t) > 0) and np.diff(t).max() < 1.5 * np.median(np.diff(t))  # seamless chunks
-    target = run["adaptive_sem_target"]
-    stopped_early = strain_end < run["strain"] - 1e-6
-    if stopped_early:
+    if stops_early:
+        assert strain_end < run["strain"] - 1e-6
         assert float(ds.attrs["adaptive_stop_mu_star_sem"]) <= target
     else:
+        assert strain_end == pytest.approx(run["strain"], abs=0.011)
         assert "maximum strain" in ds.attrs["adaptive_stop_reason"]
     # the same rule on the finished series stops at the same place
     replayed = run_length.replay(ds, gd, start, target, chunk, chunk, run["strain"])
     assert replayed.strain == pytest.approx(strain_end, abs=1e-9)
-    # a looser target can only stop earlier, a tighter one later
-    assert run_length.replay(ds, gd, start, 10 * target, chunk, chunk, run["strain"]).strain <= strain_end
-    assert run_length.replay(ds, gd, start, target / 10, chunk, chunk, run["strain"]).strain >= strain_end

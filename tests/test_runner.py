@@ -4,8 +4,8 @@
 import pytest
 import xarray as xr
 
-from shearcal.core.config import hss_runs_by_name, read_yaml, validate_config
-from shearcal.hss.run import run_hss
+from shearcal.core.config import layered_config, hss_runs_by_name, read_yaml, validate_config
+from shearcal.hss.run import run_hss, settings_for
 from shearcal.core.runner import classify, run_lammps
 from shearcal.hss.summary import summarize_runs
 from conftest import REPO
@@ -14,8 +14,9 @@ pytestmark = pytest.mark.lammps
 
 
 def tiny_config(**overrides):
-    cfg = read_yaml(REPO / "config" / "smoke.yaml")
-    cfg["hss"]["defaults"].update({"particles": 100, **overrides})
+    cfg = layered_config(REPO / "config" / "smoke.yaml")
+    # failure-path runs: deliberately outside the validated numerics
+    cfg["hss"]["defaults"].update({"particles": 100, "unvalidated_numerics": True, **overrides})
     cfg["hss"]["runs"] = [{}]
     cfg["studies"], cfg["convergence"] = {}, {}
     return validate_config(cfg)
@@ -29,7 +30,7 @@ def only_run(cfg):
 def test_time_step_far_above_collision_time_is_unstable(tmp_path):
     cfg = tiny_config(timestep_rule="t_bc", timestep_fraction=1.0)
     name = only_run(cfg)
-    ds = run_hss(cfg, name, tmp_path / "run.nc", tmp_path / "log.lammps", ranks=1)
+    ds = run_hss(settings_for(cfg, name), name, tmp_path / "run.nc", tmp_path / "log.lammps", ranks=1)
     assert ds.attrs["status"] == "unstable"
     assert "fix halt" in ds.attrs["status_reason"] or "lost atoms" in ds.attrs["status_reason"]
     on_disk = xr.open_dataset(tmp_path / "run.nc")
@@ -64,13 +65,13 @@ def test_classify(code, text, status):
 def test_unknown_run_name_is_an_error(tmp_path):
     cfg = tiny_config()
     with pytest.raises(KeyError):
-        run_hss(cfg, "plugin-epsd_mu9_mur0_eta0.3_E1e9_N100_I0.01", tmp_path / "r.nc", tmp_path / "l", 1)
+        run_hss(settings_for(cfg, "plugin-epsd_mu9_mur0_eta0.3_E1e9_N100_I0.01"), "plugin-epsd_mu9_mur0_eta0.3_E1e9_N100_I0.01", tmp_path / "r.nc", tmp_path / "l", 1)
 
 
 def test_unstable_adaptive_run_stops_at_once_and_is_not_a_number(tmp_path):
     """A chunked run that blows up in a chunk is recorded unstable; no further chunk is tried."""
     cfg = tiny_config(timestep_rule="t_bc", timestep_fraction=1.0, strain=3.0, adaptive_sem_target=0.01)
-    ds = run_hss(cfg, only_run(cfg), tmp_path / "run.nc", tmp_path / "log.lammps", ranks=1)
+    ds = run_hss(settings_for(cfg, only_run(cfg)), only_run(cfg), tmp_path / "run.nc", tmp_path / "log.lammps", ranks=1)
     assert ds.attrs["status"] == "unstable"
     assert "adaptive_stop_reason" not in ds.attrs  # no stopping decision on a failed chunk
     assert not (tmp_path / "log.chunk1.lammps").exists()

@@ -8,21 +8,48 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
-from shearcal.hss.run import run_hss
+from shearcal.core.config import hss_run_name, hss_runs_by_name, load_config, resolve_hss_run
+from shearcal.hss.run import run_hss, settings_for
 from conftest import REPO
 
 pytestmark = pytest.mark.lammps
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+WORKFLOW_FILES = ("Snakefile", "workflow", "config", "lammps_inputs")
+
+
+def copy_workflow(root):
+    for item in WORKFLOW_FILES:
+        src = REPO / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, root / item)
+    return root
+
+
+def planned_jobs(text: str) -> dict[str, int]:
+    """rule -> job count from the 'Job stats' table of a (dry) run's output."""
+    counts, in_table = {}, False
+    for line in text.splitlines():
+        parts = line.split()
+        if parts[:2] == ["job", "count"]:
+            in_table = True
+        elif in_table and len(parts) == 2 and parts[1].isdigit():
+            counts[parts[0]] = int(parts[1])
+        elif in_table and counts and not parts:
+            break
+    return counts
+
+
+def dry_run(root, *args):
+    out = subprocess.run([*SNAKEMAKE, "--cores", "2", "--dry-run", *args], cwd=root, capture_output=True, text=True,
+                         timeout=300)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text[-3000:]
+    return text
 
 
 @pytest.fixture(scope="module")
 def smoke_tree(tmp_path_factory):
     """A copy of the workflow files in a scratch dir, run once with the smoke profile."""
-    root = tmp_path_factory.mktemp("smoke")
-    for item in ("Snakefile", "workflow", "config", "lammps_inputs"):
-        src = REPO / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, root / item)
+    root = copy_workflow(tmp_path_factory.mktemp("smoke"))
     out = subprocess.run(
         [*SNAKEMAKE, "--cores", "2", "all", "--configfile", "config/smoke.yaml"],
         cwd=root, capture_output=True, text=True, timeout=600,
@@ -71,20 +98,66 @@ def test_changing_one_run_reruns_only_that_run(smoke_tree):
                                "- {sliding_friction: 0.25, rolling_friction: 0.2, seed: 7}")
     assert changed != cfg_text
     (smoke_tree / "config/changed.yaml").write_text(changed)
-    out = subprocess.run(
-        [*SNAKEMAKE, "--cores", "2", "all", "--configfile", "config/changed.yaml", "--dry-run"],
-        cwd=smoke_tree, capture_output=True, text=True, timeout=120,
-    )
+    assert planned_jobs(dry_run(smoke_tree, "all", "--configfile", "config/changed.yaml"))["hss"] == 1
+
+
+def test_editing_a_runner_bound_reruns_exactly_the_affected_runs(smoke_tree):
+    """A bound that decides a run's status is in every run's rerun trigger; the progress cadence
+    (display only) is in none."""
+    # every run known before the convergence checkpoint (those on its recommended settings are
+    # planned only once it has rerun, after the dry run)
+    n_runs = len(hss_runs_by_name(load_config(smoke_tree / "config/smoke.yaml")))
+    (smoke_tree / "config/bound.yaml").write_text("runner: {max_overlap_fraction: 0.06}\n")
+    jobs = planned_jobs(dry_run(smoke_tree, "all", "--configfile", "config/smoke.yaml", "config/bound.yaml"))
+    assert jobs["hss"] == n_runs
+    (smoke_tree / "config/cadence.yaml").write_text("runner: {progress_every_s: 1}\n")
+    text = dry_run(smoke_tree, "all", "--configfile", "config/smoke.yaml", "config/cadence.yaml")
+    assert "Nothing to be done" in text, text[-2000:]
+
+
+def test_parsing_the_workflow_writes_nothing(tmp_path):
+    """A dry run and the linter leave the tree as it was (no resolved config, no results)."""
+    root = copy_workflow(tmp_path)
+    before = sorted(p.relative_to(root) for p in root.rglob("*"))
+    dry_run(root, "all", "--configfile", "config/smoke.yaml")
+    subprocess.run([*SNAKEMAKE, "--lint", "--configfile", "config/smoke.yaml"], cwd=root, capture_output=True)
+    after = sorted(p.relative_to(root) for p in root.rglob("*") if ".snakemake" not in p.parts)
+    assert after == before
+
+
+# Lints the workflow accepts, each with the reason: anything else fails CI.
+ACCEPTED_LINTS = {
+    # The software of every rule is the project's venv (pyproject.toml's pins, `make setup`);
+    # no conda channel is reachable where it is built and tested, so a conda env would be an
+    # untested promise. Rules run `python` from the interpreter running Snakemake.
+    "Specify a conda environment or container for each rule.",
+}
+
+
+def test_lint_is_clean_but_for_the_accepted(smoke_tree):
+    out = subprocess.run([*SNAKEMAKE, "--lint", "--configfile", "config/smoke.yaml"], cwd=smoke_tree,
+                         capture_output=True, text=True, timeout=300)
     text = out.stdout + out.stderr
-    assert out.returncode == 0, text[-3000:]
-    assert text.count("rule hss:") == 1, text[-3000:]
+    titles = {line.strip()[2:].rstrip(":") for line in text.splitlines() if line.startswith("    * ")}
+    assert titles <= ACCEPTED_LINTS, titles - ACCEPTED_LINTS
+
+
+def test_report_holds_every_figure(smoke_tree):
+    out = subprocess.run([*SNAKEMAKE, "--report", "report.html", "--configfile", "config/smoke.yaml"],
+                         cwd=smoke_tree, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, (out.stdout + out.stderr)[-3000:]
+    html = (smoke_tree / "report.html").read_text()
+    figures = [p.relative_to(smoke_tree / "results/smoke") for p in (smoke_tree / "results/smoke").rglob("*.png")]
+    assert len(figures) > 20
+    for fig in figures:
+        assert fig.name in html and fig.parent.name in html, fig
 
 
 def test_same_seed_reproduces(tmp_path):
     cfg = load_config(REPO / "config" / "smoke.yaml")
     name = hss_run_name(resolve_hss_run(cfg, 0))
-    a = run_hss(cfg, name, tmp_path / "a" / "run.nc", tmp_path / "a.log", ranks=1)
-    b = run_hss(cfg, name, tmp_path / "b" / "run.nc", tmp_path / "b.log", ranks=1)
+    a = run_hss(settings_for(cfg, name), name, tmp_path / "a" / "run.nc", tmp_path / "a.log", ranks=1)
+    b = run_hss(settings_for(cfg, name), name, tmp_path / "b" / "run.nc", tmp_path / "b.log", ranks=1)
     assert a.attrs["status"] == b.attrs["status"] == "ok"
     np.testing.assert_array_equal(a["mu_star"].values, b["mu_star"].values)
 
@@ -98,7 +171,9 @@ def test_benchmark_table_has_every_case(smoke_tree):
     }
     for r in rows:
         assert r["status"] == "ok"
-        assert float(r["atom_steps_per_s"]) > 1e4
+        # the rate is the shear stage's atom-steps over its loop time, read back from the log
+        steps = float(r["shear_steps"]) * float(r["particles"])
+        assert float(r["atom_steps_per_s"]) == pytest.approx(steps / float(r["shear_loop_time_s"]), rel=1e-9)
         # the loop's sections were read from the log and add up to the loop time
         sections = sum(float(r[f"{n}_s"]) for n in ("pair", "neigh", "comm", "output", "modify", "other"))
         assert sections == pytest.approx(float(r["shear_loop_time_s"]), rel=0.02)
@@ -110,8 +185,16 @@ def test_every_run_has_a_figure(smoke_tree):
     runs = sorted((smoke_tree / "results/smoke/hss").glob("*/run.nc"))
     assert runs
     for run_nc in runs:
-        png = run_nc.parent / "timeseries.png"
-        assert png.exists() and png.stat().st_size > 10_000
+        assert_figure(run_nc.parent / "timeseries.png", (9, 6))
+
+
+def assert_figure(png, figsize_in, dpi=150):
+    """A readable PNG of the size the plot asked for, with something drawn on it."""
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(png)
+    assert pixels.shape[:2] == (round(figsize_in[1] * dpi), round(figsize_in[0] * dpi))
+    assert pixels[..., :3].std() > 0.05  # not a blank canvas
 
 
 def test_study_tables_set_ours_beside_the_paper(smoke_tree):
@@ -150,10 +233,20 @@ def test_later_stage_runs_on_the_recommended_settings(smoke_tree):
         assert ds.attrs["status"] == "ok"
 
 
-def test_recommended_settings_exist_and_are_cheaper_than_the_paper(smoke_tree):
+def test_recommended_settings_cost_what_they_say(smoke_tree):
+    import csv
+
     import yaml
 
+    from shearcal.convergence.trade import paper_cost, shear_cost
+
+    cfg = load_config(smoke_tree / "config/smoke.yaml")
     rec = yaml.safe_load((smoke_tree / "results/smoke/convergence/recommended.yaml").read_text())
     assert set(rec["settings"]) == {"inertial_number", "particles", "youngs_modulus_Pa", "strain"}
-    assert rec["cheaper_than_paper_factor"] > 10
-    assert (smoke_tree / "results/smoke/convergence/trade.png").stat().st_size > 10_000
+    # the cost of the recommendation and the paper's, recomputed from the settings alone
+    assert rec["atom_steps"] == pytest.approx(shear_cost(cfg, rec["settings"]), rel=1e-12)
+    assert rec["paper_atom_steps"] == pytest.approx(paper_cost(cfg), rel=1e-12)
+    assert rec["cheaper_than_paper_factor"] == pytest.approx(rec["paper_atom_steps"] / rec["atom_steps"])
+    knobs = {r["knob"] for r in csv.DictReader(open(smoke_tree / "results/smoke/convergence/trade.csv"))
+             if r["case"] == "base"}
+    assert_figure(smoke_tree / "results/smoke/convergence/trade.png", (3.2 * len(knobs), 2.6 * 3))

@@ -1,47 +1,83 @@
-"""Glue between the Snakefile and the package: which config file, validated, with its runs."""
+"""Glue between the Snakefile and the package: the layered config, validated, and the settings
+each job receives on its command line.
+
+Jobs never read a shared config file: every job gets, as a ``params`` entry, exactly the
+settings that decide its output (JSON). Snakemake reruns a job when that entry changes (its
+``params`` rerun trigger), and another invocation with another config cannot change what a
+running job computes. Nothing here writes a file: parsing the Snakefile (also ``-n``,
+``--lint``) leaves the tree as it was.
+"""
 
 from __future__ import annotations
 
+import json
 import os
-import tempfile
-from pathlib import Path
 
-import yaml
+import xarray as xr
 
-from shearcal.core.config import ConfigError, hss_runs_by_name, load_config
+from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
 
-
-def _config_file(workflow) -> str:
-    """The last --configfile given, else the Snakefile's default config/config.yaml."""
-    settings = getattr(workflow, "config_settings", None)
-    files = list(getattr(settings, "overwrite_configfiles", None) or getattr(workflow, "overwrite_configfiles", None) or [])
-    return str(files[-1]) if files else "config/config.yaml"
+# runner keys that change a run's LAMMPS input or its status (its rerun trigger); the others
+# (ranks, progress cadence) change neither the physics nor the verdict
+RUNNER_PHYSICS = ("pressure_settle_tolerance", "max_kinetic_to_elastic", "max_kinetic_to_contact_energy",
+                  "max_overlap_fraction")
+PROGRESS_ENV = "SHEARCAL_PROGRESS_EVERY_S"
 
 
-def load_workflow_config(workflow) -> tuple[str, dict, dict]:
-    """Validate the config before any job is scheduled; stop with the key and range if bad."""
-    path = _config_file(workflow)
+def load_workflow_config(workflow) -> dict:
+    """config/config.yaml, each --configfile in turn, then --config: Snakemake's order, read
+    with YAML 1.2 numbers and validated before any job is scheduled. A bad value stops the
+    workflow with one line naming the file, line or key."""
+    settings = workflow.config_settings
     try:
-        config = load_config(path)
-        runs = hss_runs_by_name(config)
+        config = load_config(*settings.configfiles, overrides=dict(settings.config or {}))
+        hss_runs_by_name(config)
     except ConfigError as exc:
-        raise SystemExit(f"shearcal: {path}: {exc}") from None
-    return str(Path(path)), config, runs
+        raise SystemExit(f"shearcal: {exc}") from None
+    # how often a job prints progress is display, not physics: it travels in the environment
+    os.environ[PROGRESS_ENV] = str(config["runner"]["progress_every_s"])
+    return config
 
 
-def write_resolved_config(config: dict, path: str | Path) -> str:
-    """Write the validated config (defaults filled) where the rules read it; only if changed.
+def _common(config: dict) -> dict:
+    return {"material": config["material"], "contact": config["contact"],
+            "runner": {k: config["runner"][k] for k in RUNNER_PHYSICS}}
 
-    Its path is fixed per profile, so the rules can take it as a param without a change of
-    config *file* rerunning anything: the per-run physics params decide what reruns.
-    """
-    path = Path(path)
-    text = yaml.safe_dump(config, sort_keys=True)
-    if path.exists() and path.read_text() == text:
-        return str(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".config.", suffix=".yaml")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-    return str(path)
+
+def hss_settings(config: dict, run: dict) -> dict:
+    """What an HSS job computes from: its run, the material, the contact law, the runner bounds."""
+    return {**_common(config), "run": run_identity(run)}
+
+
+def study_settings(config: dict, study: str) -> dict:
+    return {**_common(config), "profile": config["profile"], "hss": {"defaults": config["hss"]["defaults"]},
+            "study": study, "spec": config["studies"][study]}
+
+
+def convergence_settings(config: dict) -> dict:
+    return {**_common(config), "hss": {"defaults": config["hss"]["defaults"]}, "convergence": config["convergence"]}
+
+
+def benchmark_settings(config: dict) -> dict:
+    # a whole (small) config: the benchmark validates its shortened run like any other
+    return {**_common(config), "profile": config["profile"], "runner": {**_common(config)["runner"], "mpi_ranks": 1},
+            "hss": {"defaults": config["hss"]["defaults"], "runs": [{}]}, "benchmark": config["benchmark"]}
+
+
+def as_json(settings: dict) -> str:
+    """One spelling per settings dict, so that equal settings are equal params."""
+    return json.dumps(settings, sort_keys=True)
+
+
+def unreadable_outputs(paths) -> list[str]:
+    """Existing outputs that cannot be read back (truncated or corrupt netCDF). Read-only."""
+    bad = []
+    for path in paths:
+        if not os.path.exists(path):
+            continue
+        try:
+            with xr.open_dataset(path) as ds:
+                ds.load()
+        except Exception:  # noqa: BLE001 - any failure to read is a corrupt file
+            bad.append(str(path))
+    return bad

@@ -1,12 +1,15 @@
 # Speed of the HSS shear stage per contact engine and parallel layout (MPI ranks x OpenMP threads).
 # The rule takes every core so that nothing else runs beside it: timings are quotable.
+# Stage target: benchmarks.
 
 
 rule benchmark_engines:
     """atom-steps/s of native pair granular vs the granular/paper plugin, 1/2 ranks, OpenMP;
     strain and repeats from the config's benchmark section."""
+    message:
+        "engine benchmark (runs alone)"
     input:
-        template="lammps_inputs/hss.in",
+        templates=expand("lammps_inputs/hss/{stage}.in", stage=HSS_STAGES),
     output:
         csv=f"{RESULTS}/benchmark/engines.csv",
         md=f"{RESULTS}/benchmark/engines.md",
@@ -15,15 +18,19 @@ rule benchmark_engines:
     benchmark:
         f"{BENCH}/benchmark/engines.tsv"
     params:
-        python=PY,
-        config_file=RESOLVED_CONFIG,
+        settings=as_json(benchmark_settings(CFG)),
     threads: 256  # capped by Snakemake at --cores: the benchmark runs alone
     priority: 10
     resources:
         mem_mb=2000,
         runtime=60,
-    conda:
-        "../envs/shearcal.yaml"
     shell:
-        "{params.python} -m shearcal benchmark --config {params.config_file} --out {output.csv} "
+        "exec python -m shearcal benchmark --settings {params.settings:q} --out {output.csv} "
         "--out-md {output.md} > {log} 2>&1"
+
+
+rule benchmarks:
+    """Stage target: the engine benchmark tables."""
+    input:
+        f"{RESULTS}/benchmark/engines.csv",
+        f"{RESULTS}/benchmark/engines.md",

@@ -7,10 +7,17 @@ def recommended_now():
 
 
 def hss_run_of(name):
-    """The settings of run {name}: listed in the config, or of a study on the recommended settings."""
-    if name in HSS_RUNS:
-        return HSS_RUNS[name]
-    return find_hss_run(CFG, name, recommended_settings(f"{RESULTS}/convergence/recommended.yaml"))[1]
+    """The settings of run {name}: listed in the config, or of a study on the recommended
+    settings (known only after the convergence checkpoint)."""
+    try:
+        return find_hss_run(CFG, name)[1]
+    except KeyError:
+        return find_hss_run(CFG, name, recommended_now())[1]
+
+
+def hss_job_settings(wildcards):
+    """The JSON settings of one HSS job: its params entry and its only source of physics."""
+    return as_json(hss_settings(CFG, hss_run_of(wildcards.run)))
 
 
 def recommended_run_figures(wildcards):
@@ -23,7 +30,12 @@ def recommended_run_figures(wildcards):
     return expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=names)
 
 
-def study_inputs(wildcards):
+def study_recommended(wildcards):
+    """recommended.yaml, for a study on the recommended settings (else nothing)."""
+    return [checkpoints.convergence.get().output.yaml] if uses_recommended(CFG, wildcards.study) else []
+
+
+def study_runs(wildcards):
     """run.nc of every HSS run of study {study} (after the convergence stage if it uses its settings)."""
     rec = recommended_now() if uses_recommended(CFG, wildcards.study) else None
     return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=study_run_names(CFG, wildcards.study, rec))

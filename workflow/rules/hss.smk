@@ -1,66 +1,66 @@
 # Homogeneous simple shear (paper section 4.1): one LAMMPS run per physics point, then a summary.
-import json
+# Stage target: hss_runs (the runs listed under hss.runs, their figures and summary).
 
 
 rule hss:
     """One HSS run: compress, shear at constant mean pressure, record run.nc with its status."""
+    message:
+        "HSS run {wildcards.run}"
     input:
-        template="lammps_inputs/hss.in",
+        templates=expand("lammps_inputs/hss/{stage}.in", stage=HSS_STAGES),
     output:
         nc=f"{RESULTS}/hss/{{run}}/run.nc",
     log:
         f"{LOGS}/hss/{{run}}.log",
     benchmark:
         f"{BENCH}/hss/{{run}}.tsv"
-    # The config file is not an input: editing one run must not rerun the others; the run's
-    # physics (params.physics) decides. RESOLVED_CONFIG's path is fixed per profile.
     params:
-        python=PY,
-        config_file=RESOLVED_CONFIG,
-        # The run's full physics: changing any of it reruns this run only.
-        physics=lambda w: json.dumps(
-            {"run": hss_run_of(w.run), "material": CFG["material"], "contact": CFG["contact"]}, sort_keys=True
-        ),
+        # The run's full physics (run, material, contact, runner bounds): the job's only source
+        # of settings, so changing any of it reruns this run only, and nothing else does.
+        settings=hss_job_settings,
         lammps_log=lambda w: f"{LOGS}/hss/{w.run}.lammps.log",
-    conda:
-        "../envs/shearcal.yaml"
     threads: CFG["runner"]["mpi_ranks"]
     resources:
         mem_mb=lambda w: 500 + hss_run_of(w.run)["particles"] // 4,
-        runtime=lambda w: 60 * 24,
+        runtime=60 * 24,
     shell:
-        "{params.python} -m shearcal hss --config {params.config_file} --run {wildcards.run} "
+        # exec: the job is this Python process itself, so it sees Snakemake die (shearcal.core.runner)
+        "exec python -m shearcal hss --settings {params.settings:q} --run {wildcards.run} "
         "--out {output.nc} --log {params.lammps_log} --ranks {threads} > {log} 2>&1"
 
 
 rule hss_figure:
     """Time series of one run: mu*, pressure hold, phi, C against strain, steady window marked."""
+    message:
+        "figure of HSS run {wildcards.run}"
     input:
         nc=f"{RESULTS}/hss/{{run}}/run.nc",
     output:
         png=report(f"{RESULTS}/hss/{{run}}/timeseries.png", category="HSS runs", caption="../report/hss_run.rst"),
     log:
         f"{LOGS}/hss/{{run}}.figure.log",
-    params:
-        python=PY,
-    conda:
-        "../envs/shearcal.yaml"
     shell:
-        "{params.python} -m shearcal plot-hss {input.nc} {output.png} > {log} 2>&1"
+        "python -m shearcal plot-hss {input.nc} {output.png} > {log} 2>&1"
 
 
 rule hss_summary:
     """Steady-state mean, standard error and +- of every configured HSS run."""
+    message:
+        "summary of the HSS runs"
     input:
-        runs=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(HSS_RUN_LIST)),
+        runs=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=HSS_RUN_LIST),
     output:
         nc=f"{RESULTS}/hss/summary.nc",
+        csv=f"{RESULTS}/hss/summary.csv",
         md=f"{RESULTS}/hss/summary.md",
     log:
         f"{LOGS}/hss/summary.log",
-    params:
-        python=PY,
-    conda:
-        "../envs/shearcal.yaml"
     shell:
-        "{params.python} -m shearcal summary --out {output.nc} --out-md {output.md} {input.runs} > {log} 2>&1"
+        "python -m shearcal summary --out {output.nc} --out-csv {output.csv} --out-md {output.md} {input.runs} > {log} 2>&1"
+
+
+rule hss_runs:
+    """Stage target: the runs of hss.runs, their figures and their summary."""
+    input:
+        f"{RESULTS}/hss/summary.nc",
+        expand(f"{RESULTS}/hss/{{run}}/timeseries.png", run=HSS_RUN_LIST),

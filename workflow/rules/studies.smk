@@ -1,10 +1,15 @@
 # Named HSS studies (config: studies): shared HSS runs, one summary and comparison table each.
+# Stage target: studies.
 
 
 rule study:
     """Steady-state summary of a study's runs and its table beside the paper's."""
+    message:
+        "study {wildcards.study}"
     input:
-        runs=study_inputs,
+        runs=study_runs,
+        # the settings its runs were chosen from (read by the input function, declared here)
+        recommended=study_recommended,
     output:
         nc=f"{RESULTS}/studies/{{study}}/summary.nc",
         csv=f"{RESULTS}/studies/{{study}}/table.csv",
@@ -13,10 +18,13 @@ rule study:
     log:
         f"{LOGS}/studies/{{study}}.log",
     params:
-        python=PY,
-        config_file=RESOLVED_CONFIG,
-    conda:
-        "../envs/shearcal.yaml"
+        settings=lambda w: as_json(study_settings(CFG, w.study)),
     shell:
-        "{params.python} -m shearcal study --config {params.config_file} --study {wildcards.study} "
-        "--out-nc {output.nc} --out-csv {output.csv} --out-md {output.md} --out-png {output.png} {input.runs} > {log} 2>&1"
+        "python -m shearcal study --settings {params.settings:q} --out-nc {output.nc} --out-csv {output.csv} "
+        "--out-md {output.md} --out-png {output.png} {input.runs} > {log} 2>&1"
+
+
+rule studies:
+    """Stage target: every study's table and figure."""
+    input:
+        expand(f"{RESULTS}/studies/{{study}}/{{file}}", study=sorted(CFG["studies"]), file=["table.md", "figure.png"]),

@@ -226,26 +226,27 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
     atomic.save_figure(fig, out_png)
 
 
-def adaptive_saving(config: dict, run_nc, out_csv) -> list[dict]:
-    """The adaptive run-length rule replayed on the long run: run_length.csv beside trade.csv."""
+def adaptive_saving(config: dict, run_nc, out_run_length) -> list[dict]:
+    """The adaptive run-length rule replayed on the long run, written to ``out_run_length``
+    (a note instead of rows if that run is not ok)."""
     import json
-    from pathlib import Path
 
     from shearcal.hss import run_length
 
     with xr.open_dataset(run_nc) as ds:
         ds = ds.load()
     if ds.attrs["status"] != "ok":
+        atomic.write_csv(out_run_length, [{"note": f"long run {ds.attrs['run_name']} is {ds.attrs['status']}"}])
         return []
     run = json.loads(ds.attrs["run_parameters"])
     tol = config["convergence"]["tolerance_mu_star"]
     rows = run_length.saving_table(ds, float(ds.attrs["derived_shear_rate"]), run["steady_strain_min"],
                                    run_length.chunk_strain(run), [tol / 2, tol / 4, tol / 8])
-    atomic.write_csv(Path(out_csv).with_name("run_length.csv"), rows)
+    atomic.write_csv(out_run_length, rows)
     return [{k: (float(v) if isinstance(v, (int, float)) else v) for k, v in r.items()} for r in rows]
 
 
-def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, out_png) -> dict:
+def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, out_png, out_run_length) -> dict:
     """Knob tables from study summaries, the trade figure and recommended.yaml."""
     import yaml
 
@@ -262,7 +263,9 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
         knobs["strain"] = window_points(summaries["window_run"])
     best = recommend(config, knobs, spec["tolerance_mu_star"], cases)
     if "window_run" in summaries:
-        best["adaptive_run_length"] = adaptive_saving(config, summaries["window_run"], out_csv)
+        best["adaptive_run_length"] = adaptive_saving(config, summaries["window_run"], out_run_length)
+    else:
+        atomic.write_csv(out_run_length, [{"note": "no long run configured"}])
     best["tolerance_mu_star"] = spec["tolerance_mu_star"]
     best["paper_atom_steps"] = paper_cost(config)
     best["cheaper_than_paper_factor"] = best["paper_atom_steps"] / best["atom_steps"]

@@ -34,14 +34,68 @@ _Yaml12Loader.add_implicit_resolver(
 )
 
 
-def read_yaml(path: str | Path) -> Any:
-    """Read a YAML file with YAML 1.2 float syntax."""
-    with open(path) as fh:
-        return yaml.load(fh, Loader=_Yaml12Loader)
-
-
 class ConfigError(ValueError):
-    """A config value is outside what the pipeline accepts."""
+    """A config value is outside what the pipeline accepts (or a config file cannot be read)."""
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Read a YAML file with YAML 1.2 float syntax; a missing file or a syntax error is a
+    :class:`ConfigError` naming the file and line."""
+    try:
+        with open(path) as fh:
+            return yaml.load(fh, Loader=_Yaml12Loader)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ConfigError(f"{where}: YAML syntax error: {problem}") from None
+
+
+def yaml12_scalar(value: Any) -> Any:
+    """A string as the YAML 1.2 reader would read it (``--config`` values reach the workflow as
+    Snakemake's YAML 1.1 strings: '2.5e8' must be the number it looks like)."""
+    if isinstance(value, str):
+        return yaml.load(value, Loader=_Yaml12Loader) if value.strip() else value
+    if isinstance(value, dict):
+        return {k: yaml12_scalar(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [yaml12_scalar(v) for v in value]
+    return value
+
+
+# Overlay semantics (config/config.yaml, then each overlay, then --config): mappings merge key by
+# key as Snakemake merges config files; lists and scalars replace; a key set to null is removed.
+# A study and a convergence knob are replaced whole, never merged: a smoke study of the same name
+# must not inherit the default study's base or axes.
+REPLACED_WHOLE = (("studies", "*"), ("convergence", "knobs", "*"))
+
+
+def merge_layers(base: dict, overlay: dict, _path: tuple = ()) -> dict:
+    """``base`` updated by ``overlay`` (new dict; inputs untouched)."""
+    out = copy.deepcopy(base)
+    for key, value in overlay.items():
+        path = (*_path, key)
+        whole = any(len(p) == len(path) and all(a in ("*", b) for a, b in zip(p, path)) for p in REPLACED_WHOLE)
+        if value is None:
+            out.pop(key, None)
+        elif isinstance(value, dict) and isinstance(out.get(key), dict) and not whole:
+            out[key] = merge_layers(out[key], value, path)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _non_finite(node: Any, path: str = "") -> list[str]:
+    """Keys holding NaN or +-Inf (JSON schema's number type lets them through its ranges)."""
+    if isinstance(node, dict):
+        return [k for key, v in node.items() for k in _non_finite(v, f"{path}.{key}" if path else str(key))]
+    if isinstance(node, list):
+        return [k for i, v in enumerate(node) for k in _non_finite(v, f"{path}[{i}]")]
+    if isinstance(node, float) and not math.isfinite(node):
+        return [f"config key '{path}': {node} is not a finite number"]
+    return []
 
 
 def _key_path(error: jsonschema.ValidationError) -> str:
@@ -84,6 +138,9 @@ def validate_config(config: dict) -> dict:
     """Validate ``config`` against the schema (and cross-key rules); return it with defaults."""
     schema = load_schema()
     config = copy.deepcopy(config)
+    bad = _non_finite(config)
+    if bad:
+        raise ConfigError("invalid configuration:\n  " + "\n  ".join(bad))
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
@@ -94,11 +151,11 @@ def validate_config(config: dict) -> dict:
     _fill_defaults(config, schema, schema)
     config.setdefault("studies", {})
     for i, _ in enumerate(config["hss"]["runs"]):
-        _check_run(resolve_hss_run(config, i), f"hss.runs[{i}]")
+        _check_run(resolve_hss_run(config, i), f"hss.runs[{i}]", config)
     for study in config["studies"]:
         # a study on the recommended settings is checked on hss.defaults (the settings come later)
         for run in study_runs(config, study, {} if uses_recommended(config, study) else None):
-            _check_run(run, f"studies.{study} (run {hss_run_name(run)})")
+            _check_run(run, f"studies.{study} (run {hss_run_name(run)})", config)
     for knob, spec in config.get("convergence", {}).get("knobs", {}).items():
         named = [(f"convergence.knobs.{knob}.study", spec["study"])]
         named += [(f"convergence.knobs.{knob}.also.{case}", s) for case, s in spec.get("also", {}).items()]
@@ -113,7 +170,40 @@ def validate_config(config: dict) -> dict:
 ENGINE_ROLLING_MODELS = {"native": ("none", "sds"), "plugin": ("none", "cdt", "epsd", "epsd2")}
 
 
-def _check_run(run: dict, where: str) -> None:
+# What the convergence studies validated (docs/measured): time steps of 0.1-0.5 Rayleigh times
+# agree within +-0.003 in mu*, while 1.0 T_R is stable but reads mu* ~11% low (N = 250, 3 seeds);
+# the particle-number knob starts at N = 250. Outside this, a run is refused unless allowed.
+MAX_VALIDATED_TIMESTEP_RAYLEIGH = 0.5
+MIN_VALIDATED_PARTICLES = 250
+
+
+def unvalidated_numerics(config: dict, run: dict) -> list[str]:
+    """Why ``run``'s numerics lie outside the validated range (empty: inside)."""
+    from shearcal.hss.setup import material_of, timestep  # hss.setup imports this module
+
+    material = material_of(config, run)
+    shear_rate = shear_rate_of(config, run)
+    dt = timestep(material, shear_rate, run["timestep_rule"], run["timestep_fraction"])
+    reasons = []
+    ratio = dt / material.rayleigh_time()
+    if ratio > MAX_VALIDATED_TIMESTEP_RAYLEIGH * (1 + 1e-9):
+        reasons.append(f"time step {ratio:.3g} Rayleigh times > {MAX_VALIDATED_TIMESTEP_RAYLEIGH} (stable is not accurate: "
+                       f"mu* reads ~11% low at 1.0)")
+    if run["particles"] < MIN_VALIDATED_PARTICLES:
+        reasons.append(f"N = {run['particles']} < {MIN_VALIDATED_PARTICLES}, the smallest box the N knob measured")
+    return reasons
+
+
+def shear_rate_of(config: dict, run: dict) -> float:
+    """gamma_dot of a run from its inertial number (eq 27, d_p)."""
+    from shearcal.core import material as mat
+    from shearcal.hss.setup import material_of
+
+    m = material_of(config, run)
+    return mat.shear_rate_for_inertial_number(run["inertial_number"], m.mass, m.diameter, float(run["pressure_Pa"]))
+
+
+def _check_run(run: dict, where: str, config: dict | None = None) -> None:
     """Cross-key rules the schema cannot express."""
     allowed = ENGINE_ROLLING_MODELS[run["engine"]]
     if run["rolling_model"] not in allowed:
@@ -131,14 +221,40 @@ def _check_run(run: dict, where: str) -> None:
             f"config key '{where}.output_interval_strain' = {run['output_interval_strain']}: the steady "
             f"window (strain - steady_strain_min) must hold at least 20 samples for block averaging"
         )
+    if config is not None and not run.get("unvalidated_numerics", False):
+        reasons = unvalidated_numerics(config, run)
+        if reasons:
+            raise ConfigError(f"config key '{where}': numerics outside the validated range: {'; '.join(reasons)}. "
+                              f"Set unvalidated_numerics: true on the run (or its study's base) to run it anyway; "
+                              f"its results are then marked numerics_validated = 0")
 
 
-def load_config(path: str | Path) -> dict:
-    """Read a YAML config file and validate it (raises :class:`ConfigError`)."""
-    raw = read_yaml(path)
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{path}: a config must be a YAML mapping")
-    return validate_config(raw)
+DEFAULT_CONFIG = REPO_ROOT / "config" / "config.yaml"
+
+
+def layered_config(*overlays: str | Path, overrides: dict | None = None, base: str | Path = DEFAULT_CONFIG) -> dict:
+    """The raw (unvalidated) config: ``base``, then each overlay file, then ``overrides``.
+
+    The order is Snakemake's: the Snakefile's configfile, each --configfile in turn, --config.
+    """
+    layers = [Path(base)] + [Path(o) for o in overlays if Path(o).resolve() != Path(base).resolve()]
+    config: dict = {}
+    for path in layers:
+        raw = read_yaml(path)
+        if raw is None:
+            continue
+        if not isinstance(raw, dict):
+            raise ConfigError(f"{path}: a config must be a YAML mapping")
+        config = merge_layers(config, raw)
+    if overrides:
+        config = merge_layers(config, yaml12_scalar(dict(overrides)))
+    return config
+
+
+def load_config(*overlays: str | Path, overrides: dict | None = None) -> dict:
+    """config/config.yaml layered with ``overlays`` and ``overrides``, validated (raises
+    :class:`ConfigError`). ``load_config('config/smoke.yaml')`` is the smoke profile."""
+    return validate_config(layered_config(*overlays, overrides=overrides))
 
 
 def canonical_run(run: dict) -> dict:
@@ -195,6 +311,11 @@ def merge_run(config: dict, *overrides: dict) -> dict:
         run.pop("rolling_stiffness_factor", None)
     run["numerics_tag"] = numerics_tag(run, defaults)
     return run
+
+
+def run_identity(run: dict) -> dict:
+    """A run's settings without the permission flag: the same physics is the same run."""
+    return {k: v for k, v in run.items() if k != "unvalidated_numerics"}
 
 
 def resolve_hss_run(config: dict, index: int) -> dict:
@@ -303,6 +424,7 @@ def hss_runs_by_name(config: dict, recommended: dict | None = None) -> dict[str,
         sources += [(f"studies.{study}", r) for r in study_runs(config, study, recommended)]
     for where, run in sources:
         name = hss_run_name(run)
+        run = run_identity(run)
         if name in runs and runs[name] != run:
             raise ConfigError(f"{where}: run '{name}' already exists with other settings (seed, strain, ...)")
         runs[name] = run

@@ -125,6 +125,12 @@ def inertial_number(shear_rate: float, mass: float, length: float, pressure: flo
     return shear_rate * math.sqrt(mass / (length * pressure))
 
 
+def literature_inertial_number(inertial_eq27: float) -> float:
+    """The granular-rheology literature's I = gamma_dot d_p sqrt(rho/P) from the paper's eq 27,
+    I = gamma_dot sqrt(m_p/(d_p P)) = sqrt(pi/6) gamma_dot d_p sqrt(rho/P) [1]."""
+    return inertial_eq27 / math.sqrt(math.pi / 6.0)
+
+
 def shear_rate_for_inertial_number(inertial: float, mass: float, length: float, pressure: float) -> float:
     """Inverse of eq 27: the shear rate that gives inertial number I [1/s]."""
     return inertial / math.sqrt(mass / (length * pressure))

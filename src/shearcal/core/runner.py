@@ -7,6 +7,7 @@ caller records it in run.nc with that status; it never becomes a number in a sum
 
 from __future__ import annotations
 
+import os
 import re
 import resource
 import subprocess
@@ -46,6 +47,20 @@ class LammpsResult:
     @property
     def atom_steps_per_second(self) -> float:
         return self.atom_steps / self.loop_time if self.loop_time > 0 else float("nan")
+
+
+DEFAULT_PROGRESS_EVERY_S = 30.0
+
+
+def progress_every_s() -> float:
+    """Seconds between progress lines: runner.progress_every_s, which the workflow passes in the
+    environment (display, not physics: it must not rerun anything)."""
+    from shearcal.workflow_support import PROGRESS_ENV
+
+    try:
+        return float(os.environ.get(PROGRESS_ENV, DEFAULT_PROGRESS_EVERY_S))
+    except ValueError:
+        return DEFAULT_PROGRESS_EVERY_S
 
 
 def lammps_command(input_file: Path, log_file: Path, ranks: int, omp_threads: int = 1) -> list[str]:

@@ -14,23 +14,53 @@ import xarray as xr
 
 from shearcal.core import statistics as st
 
-SERIES_COLUMNS = [
-    "time", "lx", "ly", "lz", "xz", "pxx", "pyy", "pzz", "pxy", "pxz", "pyz",
-    "phi", "C", "ke", "ke_fluct", "erot", "max_overlap", "natoms",
+# The time series LAMMPS writes (fix print in lammps_inputs/hss/run.in): one list, from which
+# the renderer builds the fix's fields and title and against which the reader checks the file.
+# (name, LAMMPS expression, printf format); an empty format is a value printed as LAMMPS gives it.
+SERIES = [
+    ("time", "time", "%.10e"), ("lx", "lx", "%.10e"), ("ly", "ly", "%.10e"), ("lz", "lz", "%.10e"),
+    ("xz", "xz", "%.10e"),
+    ("pxx", "c_stress[1]", "%.10e"), ("pyy", "c_stress[2]", "%.10e"), ("pzz", "c_stress[3]", "%.10e"),
+    ("pxy", "c_stress[4]", "%.10e"), ("pxz", "c_stress[5]", "%.10e"), ("pyz", "c_stress[6]", "%.10e"),
+    ("phi", "v_phi", "%.8e"), ("C", "v_C", "%.8e"), ("ke", "v_ke", "%.8e"), ("ke_fluct", "v_kefl", "%.8e"),
+    ("erot", "c_erot", "%.8e"), ("max_overlap", "v_maxov", "%.8e"), ("natoms", "natoms", ""),
 ]
+SERIES_COLUMNS = [name for name, _, _ in SERIES]
+
+
+def series_print_fields() -> str:
+    """The fields of the fix print line: immediate $(...) for formatted values, ${...} else."""
+    return " ".join(f"$({expr}:{fmt})" if fmt else f"${{{expr}}}" for _, expr, fmt in SERIES)
+
+
+class SeriesFormatError(ValueError):
+    """The series file's columns are not the ones the reader expects."""
 
 
 def read_series(path: Path) -> np.ndarray:
-    """Rows of the LAMMPS series file; on a resumed run, later rows replace earlier duplicates."""
+    """Rows of the LAMMPS series file; on a resumed run, later rows replace earlier duplicates.
+
+    A title line that does not name SERIES_COLUMNS, or a row of the wrong width before the last
+    line (only the last can be cut by an interruption), is a :class:`SeriesFormatError`: a
+    mismatch must not silently drop rows.
+    """
     rows = []
     with open(path) as fh:
-        for line in fh:
-            parts = line.split()
-            if not parts or parts[0].startswith("#") or parts[0] == "time":
-                continue
-            if len(parts) != len(SERIES_COLUMNS):
-                continue  # a line cut by an interruption
-            rows.append([float(p) for p in parts])
+        lines = fh.read().splitlines()
+    for number, line in enumerate(lines, 1):
+        parts = line.split()
+        if not parts or parts[0].startswith("#"):
+            continue
+        if parts[0] == "time":
+            if parts != SERIES_COLUMNS:
+                raise SeriesFormatError(f"{path}: series columns {parts} are not the expected {SERIES_COLUMNS} "
+                                        f"(shearcal.hss.output.SERIES)")
+            continue
+        if len(parts) != len(SERIES_COLUMNS):
+            if number == len(lines):
+                continue  # the last line, cut by an interruption
+            raise SeriesFormatError(f"{path}:{number}: {len(parts)} values where the columns are {SERIES_COLUMNS}")
+        rows.append([float(p) for p in parts])
     data = np.array(rows, dtype=float).reshape(-1, len(SERIES_COLUMNS))
     if len(data) == 0:
         return data
@@ -103,6 +133,14 @@ SUMMARY_VARIABLES = {
 }
 
 
+def _mean_rate(window: xr.Dataset) -> float:
+    """Mean real shear rate over a window: its strain increment over its duration [1/s]."""
+    if window.sizes["time"] < 2:
+        return float("nan")
+    t, g = window["time"].values, window["strain"].values
+    return float((g[-1] - g[0]) / (t[-1] - t[0]))
+
+
 def steady_statistics(ds: xr.Dataset, steady_strain_min: float) -> dict:
     """Mean, blocked standard error and the paper-style +- (std) over the detected steady window."""
     if ds.sizes.get("time", 0) == 0:
@@ -112,6 +150,10 @@ def steady_statistics(ds: xr.Dataset, steady_strain_min: float) -> dict:
     out: dict = {
         "steady_start_strain": float(window["strain"].values[0]) if window.sizes["time"] else float("nan"),
         "steady_samples": int(window.sizes["time"]),
+        "steady_end_strain": float(window["strain"].values[-1]) if window.sizes["time"] else float("nan"),
+        # fix deform's xz erate moves the tilt at gamma_dot x the height at the start of shear: in
+        # a dilating packing the real rate on the current height is lower than the nominal one
+        "shear_rate_real": _mean_rate(window),
     }
     for name in SUMMARY_VARIABLES:
         x = window[name].values

@@ -16,12 +16,12 @@ import xarray as xr
 import yaml
 
 from shearcal import __version__
-from shearcal.core.config import REPO_ROOT, find_hss_run, recommended_settings
+from shearcal.core.config import REPO_ROOT, ConfigError, find_hss_run, hss_run_name, unvalidated_numerics
 from shearcal.hss.output import SERIES_COLUMNS, read_series, series_dataset, steady_statistics, SUMMARY_VARIABLES
 from shearcal.hss.setup import hss_setup
 from shearcal.core.lammps_env import lammps_version
 from shearcal.hss.render import render_hss_input
-from shearcal.core.runner import LammpsResult, run_lammps
+from shearcal.core.runner import LammpsResult, progress_every_s, run_lammps
 from shearcal.hss import run_length
 from shearcal.core import atomic
 from shearcal.core import statistics as st
@@ -42,17 +42,26 @@ def _latest_restart(workdir: Path) -> Path | None:
     return max(files, key=lambda p: p.stat().st_mtime) if files else None
 
 
-def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
-            recommended: dict | None = None) -> xr.Dataset:
-    """Simulate HSS run ``name`` of ``config`` and write ``out_nc`` (whatever the outcome).
+def settings_for(config: dict, name: str, recommended: dict | None = None) -> dict:
+    """The settings an HSS job gets from the workflow, for run ``name`` of ``config``
+    (``recommended``: recommended.yaml's settings, for runs of studies on them)."""
+    from shearcal.workflow_support import hss_settings
 
-    With ``adaptive_sem_target`` set, the shear proceeds in chunks of ``adaptive_chunk_strain``
-    from restart files until :mod:`shearcal.run_length` says stop (``strain`` is the maximum).
+    return hss_settings(config, find_hss_run(config, name, recommended)[1])
+
+
+def run_hss(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -> xr.Dataset:
+    """Simulate HSS run ``name`` and write ``out_nc`` (whatever the outcome).
+
+    ``settings``: the run and what it needs (material, contact, runner bounds;
+    :func:`shearcal.workflow_support.hss_settings`), its only source of physics. With
+    ``adaptive_sem_target`` set, the shear proceeds in chunks of ``adaptive_chunk_strain`` from
+    restart files until :mod:`shearcal.hss.run_length` says stop (``strain`` is the maximum).
     """
     out_nc = Path(out_nc)
-    if recommended is None:  # results/<profile>/hss/<run>/run.nc -> results/<profile>/convergence/
-        recommended = recommended_settings(out_nc.parent.parent.parent / "convergence" / "recommended.yaml")
-    name, run = find_hss_run(config, name, recommended)
+    config, run = settings, settings["run"]
+    if hss_run_name(run) != name:
+        raise ConfigError(f"run name '{name}' does not spell the settings given (they name '{hss_run_name(run)}')")
     workdir = (out_nc.parent / "work").resolve()
     workdir.mkdir(parents=True, exist_ok=True)
     setup = hss_setup(config, run)
@@ -79,7 +88,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
             log = log.with_name(f"{log.stem}.chunk{n_chunk}{log.suffix}")
         result = run_lammps(
             input_file, log, ranks=ranks, total_steps=upto or setup.shear_steps,
-            progress_every=config["runner"]["progress_every_s"], label=name,
+            progress_every=progress_every_s(), label=name,
         )
         if resume and result.status != "ok" and not results:
             # A corrupt or incompatible restart must not block the run forever: start afresh.
@@ -87,7 +96,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
             for p in workdir.glob("restart.shear.*"):
                 p.unlink()
             series_file.unlink(missing_ok=True)
-            return run_hss(config, name, out_nc, log_file, ranks, recommended)
+            return run_hss(settings, name, out_nc, log_file, ranks)
         results.append(result)
         if not adaptive or result.status != "ok":
             break
@@ -135,11 +144,14 @@ def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, se
     stats = steady_statistics(ds, run["steady_strain_min"]) if ds.sizes.get("time", 0) else {}
     if status == "ok":
         status, reason = check_steady_state(ds, run, stats, config)
+    unvalidated = unvalidated_numerics(config, run)
     attrs = {
         "title": f"shearcal homogeneous simple shear run {name}",
         "run_name": name,
         "status": status,
         "status_reason": reason,
+        "numerics_validated": not unvalidated,
+        "numerics_unvalidated_reason": "; ".join(unvalidated),
         "config": yaml.safe_dump(config, sort_keys=True),
         "run_parameters": json.dumps(run, sort_keys=True),
         "lammps_version": lammps_version(),

@@ -13,6 +13,7 @@ import xarray as xr
 
 from shearcal.core import atomic
 from shearcal.core import statistics as st
+from shearcal.core.material import literature_inertial_number
 from shearcal.hss.output import SUMMARY_VARIABLES
 
 RUN_LABELS = ("engine", "rolling_model")
@@ -28,27 +29,15 @@ RUN_PARAMETERS = {
 }
 
 
-def _benchmark_cpu_seconds(run_nc: Path) -> float:
-    """CPU seconds from the Snakemake benchmark file of a run made before run.nc recorded them:
-    results/<profile>/hss/<run>/run.nc -> benchmarks/<profile>/hss/<run>.tsv (NaN if absent)."""
-    run_nc = Path(run_nc).resolve()
-    try:
-        profile_dir = run_nc.parents[2]  # results/<profile>
-        tsv = profile_dir.parent.parent / "benchmarks" / profile_dir.name / "hss" / f"{run_nc.parent.name}.tsv"
-        lines = tsv.read_text().splitlines()
-        header, values = lines[0].split("\t"), lines[-1].split("\t")
-        return float(values[header.index("cpu_time")])
-    except (IndexError, OSError, ValueError):
-        return float("nan")
-
-
 def summarize_runs(paths: list[Path]) -> xr.Dataset:
     rows = []
     for p in paths:
         with xr.open_dataset(p) as ds:
             attrs = dict(ds.attrs)
         run = json.loads(attrs["run_parameters"])
-        row = {"run": attrs["run_name"], "status": attrs["status"], "status_reason": attrs["status_reason"]}
+        row = {"run": attrs["run_name"], "status": attrs["status"], "status_reason": attrs["status_reason"],
+               # runs made before the check existed were all inside the validated range
+               "numerics_validated": float(attrs.get("numerics_validated", 1))}
         row.update({k: str(run[k]) for k in RUN_LABELS})
         row.update({k: float(run[k]) for k in RUN_PARAMETERS})
         # runs made before the knob existed all used the paper's rolling stiffness (factor 1)
@@ -61,10 +50,11 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
             for stat in ("mean", "sem", "std"):
                 k = f"steady_{v}_{stat}"
                 row[f"{v}_{stat}"] = float(attrs[k]) if attrs["status"] == "ok" and k in attrs else np.nan
-        if not np.isfinite(row["cpu_time_s"]):
-            row["cpu_time_s"] = _benchmark_cpu_seconds(Path(p))
-            row["atom_steps_per_cpu_second"] = row["atom_steps"] / row["cpu_time_s"]
-        row["steady_start_strain"] = float(attrs.get("steady_start_strain", np.nan)) if attrs["status"] == "ok" else np.nan
+        ok = attrs["status"] == "ok"
+        for key, attr in (("steady_start_strain", "steady_start_strain"), ("steady_end_strain", "steady_end_strain"),
+                          ("shear_rate_real", "steady_shear_rate_real")):
+            row[key] = float(attrs.get(attr, np.nan)) if ok else np.nan
+        row["inertial_number_literature"] = literature_inertial_number(row["inertial_number"])
         rows.append(row)
     names = [r["run"] for r in rows]
     data_vars = {}
@@ -83,7 +73,13 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
             long_name = f"{SUMMARY_VARIABLES[base]}: steady-state {stat}"
         elif key.endswith("_s") or key in ("derived_timestep", "derived_binary_collision_time"):
             units = "s"
-        elif key == "derived_shear_rate":
+        elif key == "inertial_number_literature":
+            long_name = "inertial number gamma_dot d_p sqrt(rho/P) of the granular-rheology literature"
+        elif key == "numerics_validated":
+            long_name = "1 if the numerics lie inside the range the convergence studies validated"
+        elif key in ("steady_start_strain", "steady_end_strain"):
+            long_name = key.replace("_", " ")
+        elif key in ("derived_shear_rate", "shear_rate_real"):
             units = "1/s"
         elif key in ("atom_steps_per_second", "atom_steps_per_cpu_second"):
             units = "1/s"
@@ -101,4 +97,32 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
 def write_summary(paths: list[Path], out: Path) -> xr.Dataset:
     ds = summarize_runs([Path(p) for p in paths])
     atomic.write_netcdf(ds, out)
+    return ds
+
+
+# columns of summary.csv / summary.md: (summary variable, header)
+SUMMARY_TABLE_COLUMNS = [
+    ("run", "run"), ("status", "status"), ("numerics_validated", "validated"),
+    ("mu_star_mean", "mu* = tau/P"), ("mu_star_sem", "SE"), ("mu_star_std", "+- (std)"),
+    ("mu_star_zz_mean", "tau/sigma_zz"), ("mu_star_zz_sem", "SE"),
+    ("solid_fraction_mean", "phi"), ("coordination_mean", "C"),
+    ("pressure_ratio_mean", "<P>/P_obj"), ("pressure_ratio_std", "P/P_obj rms"),
+    ("normal_stress_ratio_zz_mean", "sigma_zz/P"), ("steady_start_strain", "steady from"),
+    ("steady_end_strain", "steady to"), ("inertial_number", "I (eq 27, d_p)"),
+    ("inertial_number_literature", "I = gd d sqrt(rho/P)"), ("derived_shear_rate", "gamma_dot nominal [1/s]"),
+    ("shear_rate_real", "gamma_dot real [1/s]"),
+    ("wall_time_s", "wall [s]"), ("cpu_time_s", "CPU [s]"), ("atom_steps_per_cpu_second", "atom-steps/CPU-s"),
+]
+
+
+def write_summary_stage(paths: list[Path], out_nc: Path, out_csv: Path, out_md: Path) -> xr.Dataset:
+    """The hss_summary stage: summary.nc and its table as CSV and Markdown."""
+    from shearcal.studies.tables import write_rows
+
+    ds = write_summary(paths, out_nc)
+    rows = ds.to_dataframe().reset_index().to_dict("records")
+    write_rows(rows, Path(out_csv), Path(out_md), "HSS runs: steady-state statistics", SUMMARY_TABLE_COLUMNS,
+               footer="SE: blocked standard error; +-: the paper's convention (std over the window). "
+                      "I (eq 27) is the paper's, sqrt(pi/6) = 0.72x the literature's gamma_dot d sqrt(rho/P). "
+                      "gamma_dot real: the shear rate over the steady window on the current box height.")
     return ds

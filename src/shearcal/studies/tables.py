@@ -98,7 +98,10 @@ def study_table(summary: xr.Dataset, compare_with: str, material: dict) -> list[
         base = {
             "run": row["run"], "status": row["status"], "engine": row["engine"], "rolling_model": row["rolling_model"],
             "eta_r": row["rolling_damping_eta_r"], "mu": row["sliding_friction"], "mu_r": row["rolling_friction"],
+            "validated": int(row.get("numerics_validated", 1)),
             "E_Pa": row["youngs_modulus_Pa"], "N": int(row["particles"]), "I_dp": row["inertial_number"],
+            "I_literature": row.get("inertial_number_literature", float("nan")),
+            "gamma_dot_real_1_per_s": row.get("shear_rate_real", float("nan")),
             "I_rp": row["derived_inertial_number_rp"], "gamma_dot_1_per_s": row["derived_shear_rate"],
             "t_bc_s": t_bc, "dt_s": row["derived_timestep"],
             "mu_star": row["mu_star_mean"], "mu_star_sem": row["mu_star_sem"], "mu_star_pm": row["mu_star_std"],
@@ -140,7 +143,8 @@ def _fmt(v) -> str:
 
 
 MARKDOWN_COLUMNS = [
-    ("run", "run"), ("status", "status"), ("paper_column", "paper column"), ("I_dp", "I (d_p)"),
+    ("run", "run"), ("status", "status"), ("validated", "numerics validated"), ("paper_column", "paper column"),
+    ("I_dp", "I (eq 27, d_p)"), ("I_literature", "I = gd d sqrt(rho/P)"),
     ("N", "N"), ("E_Pa", "E [Pa]"), ("mu_star", "mu*"), ("mu_star_sem", "SE"), ("paper_mu_star", "paper mu*"),
     ("paper_mu_star_pm", "paper +-"), ("z_mu_star", "z"), ("mu_star_zz", "tau/sigma_zz"), ("phi", "phi"), ("paper_phi", "paper phi"),
     ("C", "C"), ("paper_C", "paper C"), ("t_bc_s", "t_bc [s]"), ("t_bc_at_paper_rate_s", "t_bc at 0.0252 1/s"), ("paper_t_bc_s", "paper t_bc"), ("wall_s", "wall [s]"), ("cpu_s", "CPU [s]"),
@@ -165,4 +169,6 @@ def write_table(rows: list[dict], csv_path: Path, md_path: Path, title: str) -> 
                footer="z = (ours - paper) / sqrt(SE^2 + paper+-^2). Runs not `ok` carry no numbers. "
                       "mu* = tau_xz / P (eq 28, P = Tr(sigma)/3); SE = blocked standard error; "
                       "the paper's phi and C are shown only where its E applies (Tables 3-4: 0.025 GPa); "
-                      "'quasi-static plateau' = the mean of the paper's Table 3 rows (all at I <= 9e-6).")
+                      "'quasi-static plateau' = the mean of the paper's Table 3 rows (all at I <= 9e-6). "
+                      "I (eq 27) is the paper's, sqrt(pi/6) = 0.72x the literature's gamma_dot d sqrt(rho/P); "
+                      "numerics validated = 0: outside the range the convergence studies validated.")

@@ -1,0 +1,62 @@
+"""Faults around the workflow: another invocation during a run, corrupt outputs."""
+
+import subprocess
+import time
+
+import xarray as xr
+import yaml
+
+from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
+from test_workflow import SNAKEMAKE, copy_workflow, dry_run, planned_jobs
+
+import pytest
+
+RACE = """profile: race
+hss:
+  runs:
+    - {sliding_friction: 0.25, rolling_friction: 0.0, strain: 2.5}
+    - {sliding_friction: 0.3, rolling_friction: 0.0, strain: 2.5}
+studies: null
+convergence: null
+"""
+
+
+@pytest.mark.lammps
+def test_a_dry_run_with_another_config_during_a_run_changes_nothing_of_it(tmp_path):
+    root = copy_workflow(tmp_path)
+    (root / "config/race.yaml").write_text(RACE)
+    (root / "config/other.yaml").write_text(RACE + "material: {restitution: 0.5}\n")
+    cfg = load_config(root / "config/smoke.yaml", root / "config/race.yaml")
+    names = [hss_run_name(resolve_hss_run(cfg, i)) for i in range(2)]
+    args = ["hss_runs", "--configfile", "config/smoke.yaml", "config/race.yaml"]
+    # one core: the second run starts only after the other invocation below has parsed
+    proc = subprocess.Popen([*SNAKEMAKE, "--cores", "1", *args], cwd=root, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    hss = root / "results/race/hss"
+    deadline = time.monotonic() + 120
+    while not list(hss.glob("*/work/series.txt")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.1)
+    assert list(hss.glob("*/work/series.txt")), "no run started shearing"
+    # another config of the same profile, parsed while the first run is going on
+    other = dry_run(root, "hss_runs", "--configfile", "config/smoke.yaml", "config/other.yaml")
+    out, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0, out[-3000:]
+    for name in names:  # the run going on and the one started after: their own settings
+        with xr.open_dataset(hss / name / "run.nc") as ds:
+            assert yaml.safe_load(ds.attrs["config"])["material"]["restitution"] == 0.9, name
+    assert planned_jobs(other).get("hss") == 2  # the other config would rerun both (other physics)
+    assert "Nothing to be done" in dry_run(root, *args)
+
+
+def test_a_corrupt_run_file_is_reported_with_the_fix_before_anything_runs(tmp_path):
+    root = copy_workflow(tmp_path)
+    cfg = load_config(root / "config/smoke.yaml")
+    run_nc = root / "results/smoke/hss" / hss_run_name(resolve_hss_run(cfg, 0)) / "run.nc"
+    run_nc.parent.mkdir(parents=True)
+    run_nc.write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # a truncated netCDF-4 file
+    out = subprocess.run([*SNAKEMAKE, "--cores", "1", "-n", "all", "--configfile", "config/smoke.yaml"], cwd=root,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode != 0
+    text = out.stdout + out.stderr
+    assert "unreadable outputs" in text and str(run_nc.relative_to(root)) in text and "rm " in text
+    assert run_nc.exists()  # reported, not deleted behind the user's back
