@@ -22,3 +22,22 @@ def test_failed_write_keeps_the_old_file(tmp_path):
         atomic.write_csv(path, [{"x": 1}, {"z": 2}])
     assert path.read_text() == "old\n"
     assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_truncated_netcdf_is_not_readable(tmp_path):
+    """A run.nc cut short (a full disk, a kill during a copy) is detected, so it can be redone."""
+    import numpy as np
+    import xarray as xr
+
+    path = tmp_path / "run.nc"
+    ds = xr.Dataset({"mu_star": ("time", np.linspace(0.0, 1.0, 5000))}, attrs={"status": "ok"})
+    atomic.write_netcdf(ds, path)
+    assert atomic.netcdf_is_readable(path)
+    data = path.read_bytes()
+    for keep in (len(data) // 2, len(data) - 100, 10, 0):
+        cut = tmp_path / f"cut{keep}.nc"
+        cut.write_bytes(data[:keep])
+        assert not atomic.netcdf_is_readable(cut), keep
+    (tmp_path / "text.nc").write_text("not a netCDF file\n")
+    assert not atomic.netcdf_is_readable(tmp_path / "text.nc")
+    assert not atomic.netcdf_is_readable(tmp_path / "missing.nc")

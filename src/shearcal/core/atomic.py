@@ -64,6 +64,23 @@ def write_netcdf(ds, path) -> None:
         ds.to_netcdf(tmp, engine="netcdf4")
 
 
+def netcdf_is_readable(path) -> bool:
+    """True if ``path`` opens as netCDF and every variable's data can be read.
+
+    Atomic writes leave no partial file, but a copy, a full disk or a kill outside this package
+    can; such a file may open (its header is at the start) and fail only when its data are read.
+    The workflow uses this to regenerate a broken output instead of building on it.
+    """
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path, engine="netcdf4", cache=False) as ds:
+            ds.load()
+    except Exception:  # noqa: BLE001 - any failure to read means: not usable
+        return False
+    return True
+
+
 def save_figure(fig, path, dpi: int = 150) -> None:
     """A matplotlib figure to ``path`` (format from its extension); the figure is closed."""
     import matplotlib.pyplot as plt
