@@ -81,3 +81,37 @@ def test_benchmark_keeps_the_real_runs_output_work_per_step():
     assert resolve_hss_run(short, 0)["seed"] == resolve_hss_run(cfg, 0)["seed"] + 2
     # the real run's restart cadence: no periodic restart inside the short benchmark run
     assert real_restart_interval(cfg) > bench.shear_steps
+
+
+def test_benchmark_scratch_lives_beside_its_output_and_is_cleared(tmp_path, monkeypatch):
+    """A killed benchmark must leave nothing in /tmp: its LAMMPS work directories sit in a hidden
+    folder beside the output CSV, removed at the end and cleared by the next attempt."""
+    import tempfile
+
+    from shearcal.benchmark import engines
+
+    system_tmp = tmp_path / "system-tmp"
+    system_tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(system_tmp))
+    out_csv = tmp_path / "results" / "benchmark" / "engines.csv"
+    scratch = engines.scratch_dir(out_csv)
+    (scratch / "0-plugin-none-1x1").mkdir(parents=True)  # what a killed attempt left behind
+    (scratch / "0-plugin-none-1x1" / "restart.shear.a").write_text("stale")
+    seen = []
+
+    def fake_run_case(config, engine, model, ranks, threads, workdir, restart_every=None):
+        assert not (workdir / "restart.shear.a").exists()  # no stale file from the killed attempt
+        workdir.mkdir(parents=True)
+        (workdir / "log.lammps").write_text("x")
+        seen.append(workdir)
+        return {"engine": engine, "rolling_model": model, "mpi_ranks": ranks, "omp_threads": threads,
+                "particles": 300, "status": "failed"}
+
+    monkeypatch.setattr(engines, "run_case", fake_run_case)
+    monkeypatch.setattr(engines, "real_restart_interval", lambda config: 1000)
+    cfg = read_yaml(REPO / "config" / "smoke.yaml")
+    engines.run_benchmarks(cfg, out_csv, cases=[("plugin", "none", 1, 1)], repeats=1)
+    assert seen and all(scratch in w.parents for w in seen)
+    assert not scratch.exists()
+    assert sorted(p.name for p in out_csv.parent.iterdir()) == ["engines.csv"]
+    assert not list(system_tmp.iterdir())

@@ -15,7 +15,7 @@ machine with nothing else running.
 from __future__ import annotations
 
 import copy
-import tempfile
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -87,6 +87,17 @@ def real_restart_interval(config: dict) -> int:
     return restart_interval(hss_setup(cfg, resolve_hss_run(cfg, 0)))
 
 
+def scratch_dir(out_csv: Path) -> Path:
+    """The benchmark's LAMMPS work directories: a hidden folder beside its output CSV.
+
+    Not a system temporary directory: a killed job (SIGKILL, a node lost) cannot clean up, and
+    its leftovers would pile up in /tmp; here they stay with the job's outputs and the next
+    attempt clears them.
+    """
+    out_csv = Path(out_csv)
+    return out_csv.parent / f".{out_csv.name}.scratch"
+
+
 def run_benchmarks(config: dict, out_csv: Path, cases=DEFAULT_CASES, strain: float | None = None,
                    repeats: int | None = None, out_md: Path | None = None) -> list[dict]:
     bench = config.get("benchmark", {})
@@ -94,13 +105,18 @@ def run_benchmarks(config: dict, out_csv: Path, cases=DEFAULT_CASES, strain: flo
     repeats = int(bench.get("repeats", 1) if repeats is None else repeats)
     restart_every = real_restart_interval(config)
     rows = []
-    with tempfile.TemporaryDirectory(prefix="shearcal-bench-") as tmp:
+    scratch = scratch_dir(out_csv)
+    shutil.rmtree(scratch, ignore_errors=True)  # a killed attempt's work directories
+    scratch.mkdir(parents=True)
+    try:
         for r in range(repeats):
             cfg = benchmark_config(config, strain, seed_offset=r)
             for engine, model, ranks, threads in cases:
                 row = run_case(cfg, engine, model, ranks, threads,
-                               Path(tmp) / f"{r}-{engine}-{model}-{ranks}x{threads}", restart_every=restart_every)
+                               scratch / f"{r}-{engine}-{model}-{ranks}x{threads}", restart_every=restart_every)
                 rows.append(dict(repeat=r, **row))
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
     atomic.write_csv(out_csv, rows)
     if out_md is not None:
         atomic.write_text(out_md, summary_markdown(rows, strain))
