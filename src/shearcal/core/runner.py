@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shearcal.core.lammps_env import lammps_environment, lmp_binary, mpirun_binary
+from shearcal.core.lifetime import bound_to_this_process, popen_options
 
 _LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _STEP_RE = re.compile(r"^\s+(\d+)\s+[0-9.eE+-]+\s")
@@ -87,8 +88,14 @@ def run_lammps(
     progress_every: float = 30.0,
     label: str = "",
     progress_stream=sys.stderr,
+    keep_fds: tuple[int, ...] = (),
 ) -> LammpsResult:
-    """Run LAMMPS on ``input_file``; stream progress lines; classify the outcome."""
+    """Run LAMMPS on ``input_file``; stream progress lines; classify the outcome.
+
+    LAMMPS does not outlive this process (:mod:`shearcal.core.lifetime`). ``keep_fds``: open
+    files LAMMPS inherits, such as the work directory's lock, so that it stays held until
+    LAMMPS itself has exited.
+    """
     log_file.parent.mkdir(parents=True, exist_ok=True)
     cmd = lammps_command(input_file, log_file, ranks, omp_threads)
     env = lammps_environment()
@@ -96,12 +103,38 @@ def run_lammps(
     start = time.monotonic()
     # children's rusage includes the MPI ranks once mpirun has reaped them and we have reaped it
     cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    last_report = start
     lines: list[str] = []
     proc = subprocess.Popen(
         cmd, cwd=input_file.parent, env=env, stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT, text=True, bufsize=1,
+        stderr=subprocess.STDOUT, text=True, bufsize=1, pass_fds=keep_fds, **popen_options(),
     )
+    with bound_to_this_process(proc):
+        _stream(proc, lines, total_steps, progress_every, label, progress_stream, start)
+        returncode = proc.wait()
+    wall = time.monotonic() - start
+    cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
+    text = "\n".join(lines)
+    status, reason = classify(returncode, text)
+    loop_time = steps = atom_steps = 0.0
+    loops = list(_LOOP_RE.finditer(text))
+    for m in loops:
+        loop_time += float(m.group(1))
+        steps += int(m.group(3))
+        atom_steps += int(m.group(3)) * int(m.group(4))
+    last = loops[-1] if loops else None
+    return LammpsResult(
+        status=status, reason=reason, returncode=returncode, wall_time=wall, loop_time=loop_time,
+        steps=int(steps), atom_steps=atom_steps, ranks=ranks, output_tail=lines[-40:],
+        last_loop_time=float(last.group(1)) if last else float("nan"),
+        last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
+        pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu,
+    )
+
+
+def _stream(proc, lines, total_steps, progress_every, label, progress_stream, start) -> None:
+    """Collect LAMMPS's output in ``lines``; print its stages and, in the shear, progress."""
+    last_report = start
     in_shear = False
     assert proc.stdout is not None
     for line in proc.stdout:
@@ -123,26 +156,6 @@ def run_lammps(
                     file=progress_stream, flush=True,
                 )
                 last_report = now
-    returncode = proc.wait()
-    wall = time.monotonic() - start
-    cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
-    text = "\n".join(lines)
-    status, reason = classify(returncode, text)
-    loop_time = steps = atom_steps = 0.0
-    loops = list(_LOOP_RE.finditer(text))
-    for m in loops:
-        loop_time += float(m.group(1))
-        steps += int(m.group(3))
-        atom_steps += int(m.group(3)) * int(m.group(4))
-    last = loops[-1] if loops else None
-    return LammpsResult(
-        status=status, reason=reason, returncode=returncode, wall_time=wall, loop_time=loop_time,
-        steps=int(steps), atom_steps=atom_steps, ranks=ranks, output_tail=lines[-40:],
-        last_loop_time=float(last.group(1)) if last else float("nan"),
-        last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
-        pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu,
-    )
 
 
 _SECTION_RE = re.compile(r"^(Pair|Neigh|Comm|Output|Modify|Other)\s*\|(.*)$", re.M)
