@@ -22,6 +22,8 @@ from shearcal.hss.setup import hss_setup
 from shearcal.core.lammps_env import lammps_version
 from shearcal.hss.render import render_hss_input
 from shearcal.core.runner import LammpsResult, run_lammps
+from shearcal.core.lifetime import watch_parent
+from shearcal.core.workdir import WorkdirLock, own_workdir
 from shearcal.hss import run_length
 from shearcal.core import atomic
 from shearcal.core import statistics as st
@@ -55,6 +57,14 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
     name, run = find_hss_run(config, name, recommended)
     workdir = (out_nc.parent / "work").resolve()
     workdir.mkdir(parents=True, exist_ok=True)
+    with own_workdir(workdir) as lock:  # before anything in the work directory is read or written
+        return _run_owned(config, run, name, workdir, out_nc, log_file, ranks, lock)
+
+
+def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, log_file: Path, ranks: int,
+               lock: WorkdirLock) -> xr.Dataset:
+    """:func:`run_hss` with ``workdir`` owned by this process; LAMMPS inherits the ``lock``."""
+    watch_parent()  # from here on, this process and its LAMMPS end if the workflow dies
     setup = hss_setup(config, run)
     adaptive = run.get("adaptive_sem_target")
     chunk = run_length.chunk_strain(run)
@@ -79,7 +89,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
             log = log.with_name(f"{log.stem}.chunk{n_chunk}{log.suffix}")
         result = run_lammps(
             input_file, log, ranks=ranks, total_steps=upto or setup.shear_steps,
-            progress_every=config["runner"]["progress_every_s"], label=name,
+            progress_every=config["runner"]["progress_every_s"], label=name, keep_fds=(lock.fd,),
         )
         if resume and result.status != "ok" and not results:
             # A corrupt or incompatible restart must not block the run forever: start afresh.
@@ -87,7 +97,7 @@ def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
             for p in workdir.glob("restart.shear.*"):
                 p.unlink()
             series_file.unlink(missing_ok=True)
-            return run_hss(config, name, out_nc, log_file, ranks, recommended)
+            return _run_owned(config, run, name, workdir, out_nc, log_file, ranks, lock)
         results.append(result)
         if not adaptive or result.status != "ok":
             break
