@@ -7,6 +7,7 @@ import datetime as _dt
 import itertools
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -38,10 +39,65 @@ def git_commit() -> str:
         return "unknown"
 
 
-def _latest_restart(workdir: Path) -> Path | None:
-    files = [workdir / f"restart.shear.{k}" for k in ("a", "b", "end")]
-    files = [p for p in files if p.exists() and p.stat().st_size > 0]
-    return max(files, key=lambda p: p.stat().st_mtime) if files else None
+RESTART_FILES = ("restart.shear.a", "restart.shear.b", "restart.shear.end")
+HISTORY_FILE = "resume_history.json"
+
+
+class ResumeHistory:
+    """How each LAMMPS segment of a run started: a restart file or ``fresh``, and its outcome
+    (``ok``, ``unstable``, ``failed``, ``rejected`` for a restart it could not resume from, or
+    ``interrupted`` for a process that died). Kept in the work directory, so that a run killed
+    and resumed by a later process tells its whole story in run.nc (attribute ``resume_history``).
+    """
+
+    def __init__(self, workdir: Path):
+        self.path = workdir / HISTORY_FILE
+        try:
+            self.entries: list[dict] = json.loads(self.path.read_text()) if self.path.exists() else []
+        except ValueError:  # written atomically, so only by hand; the story restarts here
+            self.entries = []
+        for entry in self.entries:
+            if entry["outcome"] == "running":  # we own the work directory: its process is gone
+                entry["outcome"] = "interrupted"
+
+    def begin(self, restart: Path | None) -> None:
+        """Record a segment before LAMMPS starts: if the process dies, the entry says so."""
+        self._add(restart, "running", "")
+
+    def end(self, outcome: str, reason: str) -> None:
+        self.entries[-1].update(outcome=outcome, reason=reason)
+        self._save()
+
+    def reject(self, restart: Path, reason: str) -> None:
+        """A restart set aside without running LAMMPS on it."""
+        self._add(restart, "rejected", reason)
+
+    def _add(self, restart: Path | None, outcome: str, reason: str) -> None:
+        self.entries.append({
+            "segment": len(self.entries), "from": restart.name if restart else "fresh",
+            "started_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "outcome": outcome, "reason": reason,
+        })
+        self._save()
+
+    def _save(self) -> None:
+        atomic.write_text(self.path, json.dumps(self.entries, indent=1) + "\n")
+
+
+def _restarts_newest_first(workdir: Path, history: ResumeHistory) -> list[Path]:
+    """The restart files to try resuming from, newest first; empty ones (a write cut short) are
+    set aside at once."""
+    files = [workdir / n for n in RESTART_FILES if (workdir / n).exists()]
+    for p in [p for p in files if p.stat().st_size == 0]:
+        _set_aside(p)
+        history.reject(p, "empty file")
+        files.remove(p)
+    return sorted(files, key=lambda p: p.stat().st_mtime_ns, reverse=True)
+
+
+def _set_aside(restart: Path) -> None:
+    # renamed, not deleted: the evidence stays, and it is not tried again
+    restart.replace(restart.with_name(restart.name + ".rejected"))
 
 
 def run_hss(config: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
@@ -69,35 +125,47 @@ def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, 
     adaptive = run.get("adaptive_sem_target")
     chunk = run_length.chunk_strain(run)
     started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    history = ResumeHistory(workdir)
     results: list[LammpsResult] = []
     decision = None
     for n_chunk in itertools.count():
         series_file = workdir / "series.txt"
-        resume = _latest_restart(workdir) if series_file.exists() else None
-        upto = None
-        if adaptive:
-            done = _series(series_file, setup, run)
-            done_strain = run_length.nominal_strain(done, setup.shear_rate)
-            target = run_length.next_chunk_strain(done_strain, run["steady_strain_min"], chunk, run["strain"])
-            per_row = setup.output_every * setup.shear_rate * setup.timestep
-            upto = setup.output_every * math.ceil(target / per_row - 1e-9)
-        text, setup = render_hss_input(config, run, workdir, resume_from=resume, upto_step=upto)
-        input_file = workdir / ("in.resume.lammps" if resume else "in.lammps")
-        input_file.write_text(text)
-        log = Path(log_file).resolve()
-        if n_chunk:
-            log = log.with_name(f"{log.stem}.chunk{n_chunk}{log.suffix}")
-        result = run_lammps(
-            input_file, log, ranks=ranks, total_steps=upto or setup.shear_steps,
-            progress_every=config["runner"]["progress_every_s"], label=name, keep_fds=(lock.fd,),
-        )
-        if resume and result.status != "ok" and not results:
-            # A corrupt or incompatible restart must not block the run forever: start afresh.
-            print(f"[{name}] resume from {resume.name} failed ({result.reason}); starting afresh", file=sys.stderr)
-            for p in workdir.glob("restart.shear.*"):
-                p.unlink()
-            series_file.unlink(missing_ok=True)
-            return _run_owned(config, run, name, workdir, out_nc, log_file, ranks, lock)
+        starts = _restarts_newest_first(workdir, history) if series_file.exists() else []
+        if results:  # a later chunk continues from the previous one's end: its outcome stands
+            starts = starts[:1]
+        # A corrupt or incompatible restart must not block the run forever: try the older ones,
+        # then start afresh.
+        for resume in [*starts, None]:
+            if resume is None:  # rows of an abandoned trajectory must not count in a fresh start
+                series_file.unlink(missing_ok=True)
+            upto = None
+            if adaptive:
+                done = _series(series_file, setup, run)
+                done_strain = run_length.nominal_strain(done, setup.shear_rate)
+                target = run_length.next_chunk_strain(done_strain, run["steady_strain_min"], chunk, run["strain"])
+                per_row = setup.output_every * setup.shear_rate * setup.timestep
+                upto = setup.output_every * math.ceil(target / per_row - 1e-9)
+            text, setup = render_hss_input(config, run, workdir, resume_from=resume, upto_step=upto)
+            input_file = workdir / ("in.resume.lammps" if resume else "in.lammps")
+            input_file.write_text(text)
+            log = Path(log_file).resolve()
+            if n_chunk:
+                log = log.with_name(f"{log.stem}.chunk{n_chunk}{log.suffix}")
+            series_size = series_file.stat().st_size if series_file.exists() else 0
+            history.begin(resume)
+            result = run_lammps(
+                input_file, log, ranks=ranks, total_steps=upto or setup.shear_steps,
+                progress_every=config["runner"]["progress_every_s"], label=name, keep_fds=(lock.fd,),
+            )
+            rejected = resume is not None and not results and result.status != "ok"
+            history.end("rejected" if rejected else result.status, result.reason)
+            if not rejected:
+                break
+            print(f"[{name}] resume from {resume.name} failed ({result.reason}); "
+                  f"{'trying an older restart' if resume != starts[-1] else 'starting afresh'}", file=sys.stderr)
+            _set_aside(resume)
+            if series_file.exists():  # what the failed attempt appended (the rest is the older restart's past)
+                os.truncate(series_file, series_size)
         results.append(result)
         if not adaptive or result.status != "ok":
             break
@@ -110,6 +178,7 @@ def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, 
         if decision.strain <= done_strain + 1e-9:  # a chunk that made no progress must not loop
             raise RuntimeError(f"[{name}] adaptive chunk made no progress at strain {done_strain:.3f}")
     ds = build_run_dataset(config, run, name, workdir, _combined(results), setup, text, started)
+    ds.attrs["resume_history"] = json.dumps(history.entries)
     if decision is not None:
         ds.attrs["adaptive_stop_reason"] = decision.reason
         ds.attrs["adaptive_chunks"] = len(results)
