@@ -110,8 +110,9 @@ def test_lammps_dies_with_a_killed_parent_and_the_dir_is_reusable(tmp_path):
     pidfile = tmp_path / "shearcal.pid"
     # two ranks: mpirun, hydra's proxy and ranks in sessions of their own must all go
     cmd = hss_command(cfg_path, name, out, tmp_path / "log.lammps", ranks=2)
+    # SIGHUP ignored, as under `nohup snakemake`: it is inherited and must not disarm the watch
     parent = subprocess.Popen([sys.executable, "-c", FAKE_PARENT, str(pidfile), str(tmp_path / "shearcal.out"), *cmd],
-                              start_new_session=True)
+                              start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
     run_pids: set[int] = set()
     try:
         wait_for(lambda: len(lammps_ranks(workdir)) == 2, 60, "LAMMPS never started")

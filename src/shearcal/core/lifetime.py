@@ -15,8 +15,9 @@ with them. Here, on every way out of the Python process:
   workflow itself: a rule runs ``exec python -m shearcal ...``, else the parent is the rule's
   ``bash -c``, which outlives Snakemake.
 
-A process started with SIGHUP ignored (``nohup``) was detached on purpose: it does not watch its
-parent.
+A run meant to outlive the shell that started it (``python -m shearcal hss ... &`` and log out)
+sets ``SHEARCAL_OUTLIVE_PARENT=1``. Ignored SIGHUP is no such sign: ``nohup snakemake`` passes it
+down to every job, and those jobs are exactly the ones that must not be orphaned.
 """
 
 from __future__ import annotations
@@ -109,7 +110,7 @@ def _kill_active() -> None:
 def watch_parent() -> None:
     """From the first call on, end this process (and its LAMMPS) when its parent dies."""
     global _watched_parent
-    if _watched_parent is not None or signal.getsignal(signal.SIGHUP) is signal.SIG_IGN:
+    if _watched_parent is not None or os.environ.get("SHEARCAL_OUTLIVE_PARENT") == "1":
         return
     _watched_parent = os.getppid()
     threading.Thread(target=_watch, args=(_watched_parent,), name="shearcal-parent-watch", daemon=True).start()
