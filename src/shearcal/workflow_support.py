@@ -13,8 +13,7 @@ from __future__ import annotations
 import json
 import os
 
-import xarray as xr
-
+from shearcal.core.atomic import netcdf_is_readable
 from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
 
 # runner keys that change a run's LAMMPS input or its status (its rerun trigger); the others
@@ -71,13 +70,4 @@ def as_json(settings: dict) -> str:
 
 def unreadable_outputs(paths) -> list[str]:
     """Existing outputs that cannot be read back (truncated or corrupt netCDF). Read-only."""
-    bad = []
-    for path in paths:
-        if not os.path.exists(path):
-            continue
-        try:
-            with xr.open_dataset(path) as ds:
-                ds.load()
-        except Exception:  # noqa: BLE001 - any failure to read is a corrupt file
-            bad.append(str(path))
-    return bad
+    return [str(p) for p in paths if os.path.exists(p) and not netcdf_is_readable(p)]

@@ -26,7 +26,7 @@ rule benchmark_engines:
         runtime=60,
     shell:
         "exec python -m shearcal benchmark --settings {params.settings:q} --out {output.csv} "
-        "--out-md {output.md} > {log} 2>&1"
+        "--out-md {output.md} >> {log} 2>&1"
 
 
 rule benchmarks:

@@ -24,9 +24,11 @@ rule hss:
         mem_mb=lambda w: 500 + hss_run_of(w.run)["particles"] // 4,
         runtime=60 * 24,
     shell:
-        # exec: the job is this Python process itself, so it sees Snakemake die (shearcal.core.runner)
+        # exec: the job is this Python process itself, so it sees Snakemake die and takes its
+        # LAMMPS along (shearcal.core.lifetime); >>: a second job refused by the run's lock
+        # (shearcal.core.workdir) must not empty the running job's log
         "exec python -m shearcal hss --settings {params.settings:q} --run {wildcards.run} "
-        "--out {output.nc} --log {params.lammps_log} --ranks {threads} > {log} 2>&1"
+        "--out {output.nc} --log {params.lammps_log} --ranks {threads} >> {log} 2>&1"
 
 
 rule hss_figure:
