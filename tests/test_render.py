@@ -47,7 +47,7 @@ def test_stage_contents_come_from_the_run(case):
     settle = render_template("hss/settle.in", v)
     assert f"mu {run['sliding_friction']}" in settle or f"{run['sliding_friction']:.10g}" in settle
     shear = render_template("hss/shear.in", v)
-    assert f"xz erate {s.shear_rate:.10g}" in shear
+    assert f"tilt {s.shear_rate:.10g} L0xz dxz rxz" in shear and "xz variable v_dxz v_rxz" in shear
     resumed = render_template("hss/resume.in", hss_values(cfg, run, Path("/w"), s, resume_from=Path("/w/restart.shear.b")))
     assert "read_restart    /w/restart.shear.b" in resumed
 

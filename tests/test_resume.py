@@ -48,6 +48,16 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
     dt_rows = np.diff(t)
     assert dt_rows.max() < 1.5 * np.median(dt_rows)
     assert xr.open_dataset(out).attrs["status"] == "ok"
+    # run.nc accounts for both segments: the killed one's shear steps up to the restart the
+    # second resumed at, each segment's input
+    import json
+
+    assert ds.attrs["segments"] == 2 and ds.attrs["segments_killed"] == 1
+    assert ds.attrs["lammps_steps"] >= int(ds.attrs["derived_shear_steps"])
+    inputs = json.loads(ds.attrs["lammps_input_segments"])
+    assert "create_atoms" in inputs[0] and "read_restart" in inputs[1]
+    history = json.loads(ds.attrs["resume_history"])
+    assert [h["outcome"] for h in history] == ["interrupted", "ok"] and history[1]["start_step"] > 0
 
 
 @pytest.mark.parametrize("target, stops_early", [(1.0, True), (1e-6, False)])

@@ -8,7 +8,7 @@ import pytest
 import xarray as xr
 
 from shearcal.hss import run_length
-from shearcal.studies.stability import largest_stable_fractions
+from shearcal.studies.stability import add_accuracy, largest_stable_fractions, limits_text
 
 GD = 2.0  # 1/s
 
@@ -79,6 +79,31 @@ def test_largest_stable_fraction_per_E():
                              2.5e9: [(0.25, "ok"), (0.5, "drifting"), (1.0, "ok")]}.items()
             for f, c in cases]
     limits = {m["youngs_modulus_Pa"]: m for m in largest_stable_fractions(rows)}
-    assert limits[2.5e7]["largest_ok_fraction"] == 0.5 and limits[2.5e7]["first_failing_fraction"] == 1.0
-    # an ok run above a failing one does not count: the limit is where the first failure is
-    assert limits[2.5e9]["largest_ok_fraction"] == 0.25 and limits[2.5e9]["first_failing_class"] == "drifting"
+    assert limits[2.5e7]["largest_ok_fraction"] == 0.5 and limits[2.5e7]["not_ok"] == [(1.0, "unstable")]
+    # an ok run above a failing one is stable, but not below every failure: both are said
+    assert limits[2.5e9]["largest_ok_fraction"] == 1.0
+    assert limits[2.5e9]["largest_contiguous_ok_fraction"] == 0.25 and limits[2.5e9]["not_ok"] == [(0.5, "drifting")]
+
+
+def test_limits_text_says_what_the_table_says():
+    """The case the old text got wrong: a drifting smallest step made it say 'none tried ok'
+    although a larger step was ok."""
+    rows = [{"youngs_modulus_Pa": 2.5e8, "timestep_rule": "rayleigh", "timestep_fraction": f, "class": c}
+            for f, c in [(0.05, "drifting"), (0.5, "ok")]]
+    text = limits_text(largest_stable_fractions(rows))
+    assert "ok at 0.5" in text and "0.05 drifting" in text and "none tried ok" not in text
+
+
+def test_stable_is_not_accurate():
+    """A time step that runs ok but reads mu* 11% low is 'biased', not merely stable."""
+    def row(f, mu):
+        return {"youngs_modulus_Pa": 2.5e8, "timestep_rule": "rayleigh", "timestep_fraction": f, "class": "ok",
+                "mu_star": mu, "mu_star_sem": 0.004}
+    rows = add_accuracy([row(0.1, 0.348), row(0.5, 0.346), row(1.0, 0.309)], tolerance=0.01)
+    by_f = {r["timestep_fraction"]: r for r in rows}
+    assert by_f[0.1]["accuracy"] == "reference"
+    assert by_f[0.5]["accuracy"] == "accurate" and by_f[1.0]["accuracy"] == "biased"
+    assert by_f[1.0]["mu_star_bias"] == pytest.approx(-0.039)
+    limits = largest_stable_fractions(rows)
+    assert limits[0]["largest_ok_fraction"] == 1.0 and limits[0]["largest_accurate_fraction"] == 0.5
+    assert "largest accurate (mu* within the tolerance of the smallest ok dt): 0.5" in limits_text(limits)

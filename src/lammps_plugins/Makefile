@@ -17,8 +17,8 @@ ARCHFLAGS ?= -march=x86-64-v2
 CXXFLAGS  ?= -O3 $(ARCHFLAGS) -fno-math-errno -fno-trapping-math -fno-tree-slp-vectorize -std=c++17 -fPIC -Wall -Wextra -Wno-unused-parameter
 DEFS      = -DLAMMPS_SMALLBIG -DLAMMPS_GZIP -DLAMMPS_JPEG
 
-SRC = plugin.cpp pair_granular_paper.cpp fix_paper_history.cpp fix_pressure_rate.cpp
-HDR = lammpsplugin_decl.h pair_granular_paper.h fix_paper_history.h fix_pressure_rate.h
+SRC = plugin.cpp pair_granular_paper.cpp fix_paper_history.cpp fix_pressure_rate.cpp fix_restart_state.cpp
+HDR = lammpsplugin_decl.h pair_granular_paper.h fix_paper_history.h fix_pressure_rate.h fix_restart_state.h
 OBJ = $(patsubst %.cpp,$(BUILDDIR)/%.o,$(SRC))
 LIB = $(BUILDDIR)/shearcal_granular.so
 

@@ -383,9 +383,15 @@ kernel(const PairGranularPaper::Coef &c, const int tdamp, const double fnsign, c
     fsy -= damp_t * vtry;
     fsz -= damp_t * vtrz;
   }
-  h[0] = xx;
-  h[1] = xy;
-  h[2] = xz;
+  // at setup (UPD = 0) the stored history stays as the last step left it: the Coulomb and
+  // rolling limits above use the setup's normal force, which is not that step's (the box and
+  // the ghosts have moved since), and a run resumed from a restart file would otherwise start
+  // from other springs than the uninterrupted run
+  if (UPD) {
+    h[0] = xx;
+    h[1] = xy;
+    h[2] = xz;
+  }
 
   // forces and torques (same lever-arm convention as LAMMPS pair granular)
   o.fx = Fntot * nx + fsx;
@@ -422,7 +428,7 @@ kernel(const PairGranularPaper::Coef &c, const int tdamp, const double fnsign, c
         My = s * wly;
         Mz = s * wlz;
       }
-      h[3] = h[4] = h[5] = 0.0;
+      if (UPD) h[3] = h[4] = h[5] = 0.0;
     } else {
       const double kr = (roll == PairGranularPaper::ROLL_EPSD) ? c.krc * a * Reff * Reff
                                                                  : c.krf * kt * Reff * Reff;
@@ -452,9 +458,11 @@ kernel(const PairGranularPaper::Coef &c, const int tdamp, const double fnsign, c
         my *= s;
         mz *= s;
       }
-      h[3] = mx;
-      h[4] = my;
-      h[5] = mz;
+      if (UPD) {
+        h[3] = mx;
+        h[4] = my;
+        h[5] = mz;
+      }
       // viscous rolling damping, applied always (f = 1); I + m r^2 = 1.4 m r^2
       const double Ii = 1.4 * mi * radi * radi;
       const double Ij = 1.4 * mj * radj * radj;

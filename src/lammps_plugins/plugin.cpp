@@ -2,6 +2,7 @@
 
 #include "fix_paper_history.h"
 #include "fix_pressure_rate.h"
+#include "fix_restart_state.h"
 #include "pair_granular_paper.h"
 
 using namespace LAMMPS_NS;
@@ -14,6 +15,11 @@ static Pair *pair_granular_paper_creator(LAMMPS *lmp)
 static Fix *fix_paper_history_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixPaperHistory(lmp, argc, argv);
+}
+
+static Fix *fix_restart_state_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixRestartState(lmp, argc, argv);
 }
 
 static Fix *fix_pressure_rate_creator(LAMMPS *lmp, int argc, char **argv)
@@ -44,5 +50,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "shearcal/pressure_rate";
   plugin.info = "mean-pressure controller: fix deform variable inputs without formula parsing";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_pressure_rate_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "shearcal/restart_state";
+  plugin.info = "positions, forces and torques in restart files, for an exact continuation";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_restart_state_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -50,7 +50,9 @@ def hss_settings(config: dict, run: dict) -> dict:
 
 def study_settings(config: dict, study: str) -> dict:
     return {**_common(config), "profile": config["profile"], "hss": {"defaults": config["hss"]["defaults"]},
-            "study": study, "spec": config["studies"][study]}
+            "study": study, "spec": config["studies"][study],
+            # the accuracy a stability study judges a time step by (convergence's tolerance)
+            "tolerance_mu_star": config.get("convergence", {}).get("tolerance_mu_star", 0.01)}
 
 
 def convergence_settings(config: dict) -> dict:

@@ -80,7 +80,9 @@ def installed_plugin_path() -> Path:
 
 def build_plugin() -> Path:
     """Build the plugin from src/lammps_plugins (idempotent ``make``); return the built .so."""
-    out = subprocess.run(["bash", str(PLUGIN_DIR / "build.sh")], capture_output=True, text=True, env=lammps_environment())
+    # the headers of the wheel this interpreter imports (a checkout without its own .venv too)
+    env = {**lammps_environment(), "SHEARCAL_PYTHON": sys.executable}
+    out = subprocess.run(["bash", str(PLUGIN_DIR / "build.sh")], capture_output=True, text=True, env=env)
     if out.returncode != 0:
         raise LammpsNotFound(f"building the LAMMPS plugin failed:\n{out.stderr}")
     return Path(out.stdout.strip().splitlines()[-1])

@@ -40,6 +40,7 @@ class LammpsResult:
     # s, mean over ranks per section of the last run's timing breakdown (Pair, Neigh, Comm, ...)
     sections: dict[str, float] = field(default_factory=dict)
     cpu_time: float = float("nan")  # s, user + system of mpirun and its ranks
+    stages: list[str] = field(default_factory=list)  # the input's SHEARCAL_STAGE lines, in order
 
     @property
     def atom_steps_per_cpu_second(self) -> float:
@@ -130,6 +131,7 @@ def run_lammps(
     cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
     text = "\n".join(lines)
+    stages = [ln.split("SHEARCAL_STAGE", 1)[1].strip() for ln in lines if "SHEARCAL_STAGE" in ln]
     status, reason = classify(returncode, text)
     loop_time = steps = atom_steps = 0.0
     loops = list(_LOOP_RE.finditer(text))
@@ -143,20 +145,22 @@ def run_lammps(
         steps=int(steps), atom_steps=atom_steps, ranks=ranks, output_tail=lines[-40:],
         last_loop_time=float(last.group(1)) if last else float("nan"),
         last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
-        pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu,
+        pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu, stages=stages,
     )
 
 
 def _stream(proc, lines, total_steps, progress_every, label, progress_stream, start) -> None:
     """Collect LAMMPS's output in ``lines``; print its stages and, in the shear, progress."""
     last_report = start
-    in_shear = False
+    in_shear = resumed = False
     assert proc.stdout is not None
     for line in proc.stdout:
         lines.append(line.rstrip("\n"))
         if "SHEARCAL_STAGE" in line:
+            resumed = resumed or "SHEARCAL_STAGE resumed" in line
             print(f"[{label}] {line.strip()}", file=progress_stream, flush=True)
-        if "Current step  : 0" in line:
+        # the shear starts at step 0 (reset_timestep), a resumed one at its restart's step
+        if "Current step  : 0" in line or (resumed and "Current step" in line):
             in_shear = True
         now = time.monotonic()
         if total_steps and in_shear and now - last_report >= progress_every:

@@ -74,11 +74,10 @@ def series_dataset(data: np.ndarray, shear_rate: float, pressure_objective: floa
     """Time series of one HSS run as an xarray Dataset with units."""
     c = {name: data[:, i] for i, name in enumerate(SERIES_COLUMNS)}
     t = c["time"]
-    # fix deform "xz erate" moves the tilt at gamma_dot * lz(start); the true shear rate is that
-    # over the current lz. Integrate it (robust to box flips, which reset the tilt).
-    lz0 = c["lz"][0] if len(t) else 1.0
-    rate = shear_rate * lz0 / c["lz"] if len(t) else np.array([])
-    strain = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))]) if len(t) else t
+    # the tilt moves at gamma_dot * lz(t) on the current height (fix shearcal/pressure_rate
+    # "tilt", lammps_inputs/hss/shear.in): the shear rate is gamma_dot throughout, restarts and
+    # chunks included
+    strain = shear_rate * t
     pressure = (c["pxx"] + c["pyy"] + c["pzz"]) / 3.0
     tau = -c["pxz"]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -112,6 +111,7 @@ def series_dataset(data: np.ndarray, shear_rate: float, pressure_objective: floa
             "box_lx": var(c["lx"], "m", "box length x"),
             "box_ly": var(c["ly"], "m", "box length y"),
             "box_lz": var(c["lz"], "m", "box length z"),
+            "box_xz": var(c["xz"], "m", "box tilt xz (shear displacement of the top face, after flips)"),
             "particles": var(c["natoms"], "1", "particles in the box"),
         },
         coords={
@@ -134,11 +134,15 @@ SUMMARY_VARIABLES = {
 
 
 def _mean_rate(window: xr.Dataset) -> float:
-    """Mean real shear rate over a window: its strain increment over its duration [1/s]."""
-    if window.sizes["time"] < 2:
+    """Mean shear rate over a window, measured from the box: the tilt's rate over the current
+    height [1/s]. A box flip moves the tilt by one box length; that jump is taken out."""
+    if window.sizes["time"] < 2 or "box_xz" not in window:
         return float("nan")
-    t, g = window["time"].values, window["strain"].values
-    return float((g[-1] - g[0]) / (t[-1] - t[0]))
+    t, xz = window["time"].values, window["box_xz"].values
+    lx, lz = window["box_lx"].values, window["box_lz"].values
+    step = np.diff(xz)
+    step -= lx[1:] * np.round(step / lx[1:])  # flips
+    return float(np.sum(step / (0.5 * (lz[1:] + lz[:-1]))) / (t[-1] - t[0]))
 
 
 def steady_statistics(ds: xr.Dataset, steady_strain_min: float) -> dict:
@@ -151,8 +155,8 @@ def steady_statistics(ds: xr.Dataset, steady_strain_min: float) -> dict:
         "steady_start_strain": float(window["strain"].values[0]) if window.sizes["time"] else float("nan"),
         "steady_samples": int(window.sizes["time"]),
         "steady_end_strain": float(window["strain"].values[-1]) if window.sizes["time"] else float("nan"),
-        # fix deform's xz erate moves the tilt at gamma_dot x the height at the start of shear: in
-        # a dilating packing the real rate on the current height is lower than the nominal one
+        # measured over the window from the box (tilt on the current height): gamma_dot, by
+        # construction; runs made with fix deform's "xz erate" sheared up to 4% slower
         "shear_rate_real": _mean_rate(window),
     }
     for name in SUMMARY_VARIABLES:

@@ -73,6 +73,7 @@ def hss_values(config: dict, run: dict, workdir: Path, s: HssSetup, *, resume_fr
         pressure_settle_tolerance=_g(config["runner"]["pressure_settle_tolerance"]),
         settle_steps=s.settle_steps,
         output_every=s.output_every,
+        series_every="v_nextrow" if resume_from else s.output_every,
         series_fields=series_print_fields(),
         series_title=" ".join(SERIES_COLUMNS),
         series_mode="append" if resume_from else "file",

@@ -27,16 +27,8 @@ from shearcal.core.lifetime import watch_parent
 from shearcal.core.workdir import WorkdirLock, own_workdir
 from shearcal.hss import run_length
 from shearcal.core import atomic
+from shearcal.core.provenance import git_commit
 from shearcal.core import statistics as st
-
-
-def git_commit() -> str:
-    try:
-        return subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True, text=True, check=True
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 RESTART_FILES = ("restart.shear.a", "restart.shear.b", "restart.shear.end")
@@ -60,13 +52,45 @@ class ResumeHistory:
             if entry["outcome"] == "running":  # we own the work directory: its process is gone
                 entry["outcome"] = "interrupted"
 
-    def begin(self, restart: Path | None) -> None:
+    def begin(self, restart: Path | None, input_file: Path) -> None:
         """Record a segment before LAMMPS starts: if the process dies, the entry says so."""
         self._add(restart, "running", "")
-
-    def end(self, outcome: str, reason: str) -> None:
-        self.entries[-1].update(outcome=outcome, reason=reason)
+        self.entries[-1]["input"] = input_file.read_text()
         self._save()
+
+    def end(self, outcome: str, reason: str, result: LammpsResult) -> None:
+        """The segment's outcome, the shear step it started at and what it cost."""
+        resumed = [s for s in result.stages if s.startswith("resumed at step")]
+        self.entries[-1].update(outcome=outcome, reason=reason, wall_time_s=result.wall_time,
+                                loop_time_s=result.loop_time, cpu_time_s=result.cpu_time, steps=result.steps,
+                                atom_steps=result.atom_steps,
+                                start_step=int(resumed[0].split()[-1]) if resumed else 0)
+        self._save()
+
+    def totals(self, last: LammpsResult, particles: int) -> tuple[LammpsResult, int]:
+        """``last``'s outcome with the costs of every segment of the run (every process that
+        worked on it), and how many segments were killed before they could record theirs.
+
+        A killed segment's shear steps are counted from the restart the next segment resumed
+        at (a lower bound: the steps past it were lost); its time is not known.
+        """
+        steps = [e.get("steps", 0) for e in self.entries]
+        lost = 0
+        for k, e in enumerate(self.entries):
+            if e["outcome"] == "interrupted":
+                lost += 1
+                nxt = next((n for n in self.entries[k + 1:] if "start_step" in n and n["from"] != "fresh"), None)
+                steps[k] = max(0, nxt["start_step"] - e.get("start_step", 0)) if nxt else 0
+        done = [e for e in self.entries if "wall_time_s" in e]
+        return dataclasses.replace(
+            last, wall_time=sum(e["wall_time_s"] for e in done), loop_time=sum(e["loop_time_s"] for e in done),
+            steps=sum(steps), atom_steps=float(sum(steps) * particles) if lost else sum(e["atom_steps"] for e in done),
+            cpu_time=sum(e["cpu_time_s"] for e in done),
+        ), lost
+
+    def summary(self) -> str:
+        """The segments without their input texts (those go to lammps_input_segments)."""
+        return json.dumps([{k: v for k, v in e.items() if k != "input"} for e in self.entries])
 
     def reject(self, restart: Path, reason: str) -> None:
         """A restart set aside without running LAMMPS on it."""
@@ -161,13 +185,13 @@ def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, 
             if n_chunk:
                 log = log.with_name(f"{log.stem}.chunk{n_chunk}{log.suffix}")
             series_size = series_file.stat().st_size if series_file.exists() else 0
-            history.begin(resume)
+            history.begin(resume, input_file)
             result = run_lammps(
                 input_file, log, ranks=ranks, total_steps=upto or setup.shear_steps,
                 progress_every=progress_every_s(), label=name, keep_fds=(lock.fd,),
             )
             rejected = resume is not None and not results and result.status != "ok"
-            history.end("rejected" if rejected else result.status, result.reason)
+            history.end("rejected" if rejected else result.status, result.reason, result)
             if not rejected:
                 break
             print(f"[{name}] resume from {resume.name} failed ({result.reason}); "
@@ -186,8 +210,15 @@ def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, 
             break
         if decision.strain <= done_strain + 1e-9:  # a chunk that made no progress must not loop
             raise RuntimeError(f"[{name}] adaptive chunk made no progress at strain {done_strain:.3f}")
-    ds = build_run_dataset(config, run, name, workdir, _combined(results), setup, text, started)
-    ds.attrs["resume_history"] = json.dumps(history.entries)
+    # the costs of every segment of the run, also those of processes killed and resumed since
+    totals, lost = history.totals(results[-1], run["particles"])
+    ds = build_run_dataset(config, run, name, workdir, totals, setup, text, started)
+    ds.attrs["resume_history"] = history.summary()
+    ds.attrs["segments"] = len(history.entries)
+    # killed before they could record their cost: their steps counted up to the restart the
+    # next segment resumed at, their wall and CPU time not at all
+    ds.attrs["segments_killed"] = lost
+    ds.attrs["lammps_input_segments"] = json.dumps([e.get("input", "") for e in history.entries])
     if decision is not None:
         ds.attrs["adaptive_stop_reason"] = decision.reason
         ds.attrs["adaptive_chunks"] = len(results)
@@ -200,21 +231,6 @@ def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, 
 def _series(series_file: Path, setup, run: dict) -> xr.Dataset:
     data = read_series(series_file) if series_file.exists() else np.zeros((0, len(SERIES_COLUMNS)))
     return series_dataset(data, setup.shear_rate, run["pressure_Pa"])
-
-
-def _combined(results: list[LammpsResult]) -> LammpsResult:
-    """One result for the LAMMPS invocations of a chunked run: the last outcome, summed costs."""
-    last = results[-1]
-    if len(results) == 1:
-        return last
-    return dataclasses.replace(
-        last,
-        wall_time=sum(r.wall_time for r in results),
-        loop_time=sum(r.loop_time for r in results),
-        steps=sum(r.steps for r in results),
-        atom_steps=sum(r.atom_steps for r in results),
-        cpu_time=sum(r.cpu_time for r in results),
-    )
 
 
 def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, setup, input_text, started) -> xr.Dataset:

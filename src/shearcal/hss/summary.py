@@ -14,10 +14,13 @@ import xarray as xr
 from shearcal.core import atomic
 from shearcal.core import statistics as st
 from shearcal.core.material import literature_inertial_number
+from shearcal.core.provenance import provenance_attrs
 from shearcal.hss.output import SUMMARY_VARIABLES
 
-RUN_LABELS = ("engine", "rolling_model")
+RUN_LABELS = ("engine", "rolling_model", "timestep_rule")
 RUN_PARAMETERS = {
+    "seed": ("1", "random seed of the particle insertion"),
+    "pressure_Pa": ("Pa", "objective mean pressure P_objective"),
     "rolling_damping_eta_r": ("1", "EPSD rolling damping ratio eta_r"),
     "timestep_fraction": ("1", "time step as a fraction of its reference time"),
     "strain": ("1", "total shear strain"),
@@ -31,9 +34,12 @@ RUN_PARAMETERS = {
 
 def summarize_runs(paths: list[Path]) -> xr.Dataset:
     rows = []
+    lammps_versions, configs = set(), {}
     for p in paths:
         with xr.open_dataset(p) as ds:
             attrs = dict(ds.attrs)
+        lammps_versions.add(attrs.get("lammps_version", "unknown"))
+        configs.setdefault(attrs.get("config", ""), []).append(attrs["run_name"])
         run = json.loads(attrs["run_parameters"])
         row = {"run": attrs["run_name"], "status": attrs["status"], "status_reason": attrs["status_reason"],
                # runs made before the check existed were all inside the validated range
@@ -90,7 +96,11 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
         coords={"run": ("run", np.array(names, dtype=object))},
         attrs={"title": "shearcal HSS summary", "statistics_se_method": st.SE_METHOD,
                "statistics_steady_method": st.STEADY_METHOD,
-               "note": "rows with status != ok carry NaN statistics by design"},
+               "note": "rows with status != ok carry NaN statistics by design",
+               "lammps_version": "; ".join(sorted(lammps_versions)),
+               # each distinct resolved config of the runs (YAML) with the runs that used it
+               "run_configs": json.dumps([{"config": c, "runs": r} for c, r in configs.items()]),
+               **provenance_attrs()},
     )
 
 

@@ -72,6 +72,7 @@ def stability_rows(paths, base: dict) -> list[dict]:
                 "timestep_over_t_bc": float(ds.attrs["derived_timestep"]) / float(ds.attrs["derived_binary_collision_time"]),
                 "timestep_over_rayleigh": float(ds.attrs["derived_timestep"]) / float(ds.attrs["derived_rayleigh_time"]),
                 "mu_star": float(ds.attrs.get("steady_mu_star_mean", np.nan)) if ds.attrs["status"] == "ok" else np.nan,
+                "mu_star_sem": float(ds.attrs.get("steady_mu_star_sem", np.nan)) if ds.attrs["status"] == "ok" else np.nan,
                 "youngs_modulus_Pa": float(run["youngs_modulus_Pa"]), "timestep_rule": run["timestep_rule"],
                 "timestep_fraction": float(run["timestep_fraction"]),
                 # runs that differ only in the time-step fraction form one series for the limit
@@ -84,42 +85,73 @@ def stability_rows(paths, base: dict) -> list[dict]:
     return rows
 
 
-def largest_stable_fractions(rows: list[dict]) -> list[dict]:
-    """Per series of runs that differ only in the time-step fraction (one E, one rule, the
-    rest alike): the largest fraction whose run, and every smaller one's, is ok."""
+def _series_groups(rows: list[dict]) -> list[list[dict]]:
+    """Runs that differ only in the time-step fraction (one E, one rule, the rest alike), each
+    group sorted by fraction; groups of one say nothing about a limit and are left out."""
     groups: dict[str, list[dict]] = {}
     for r in rows:
         key = r.get("series", json.dumps([r["youngs_modulus_Pa"], r["timestep_rule"]]))
         groups.setdefault(key, []).append(r)
+    out = [sorted(g, key=lambda r: r["timestep_fraction"]) for g in groups.values() if len(g) > 1]
+    return sorted(out, key=lambda g: (g[0]["timestep_rule"], g[0]["youngs_modulus_Pa"]))
+
+
+def add_accuracy(rows: list[dict], tolerance: float) -> list[dict]:
+    """Stable is not accurate: each run's mu* bias against the smallest time step of its series
+    that ran ok (the converged value), with the combined SE, and a verdict against ``tolerance``
+    (|bias| <= tolerance + 2 SE: accurate; beyond: biased). Rows outside a series get no verdict."""
+    for r in rows:
+        r.update(reference_fraction=np.nan, mu_star_bias=np.nan, mu_star_bias_se=np.nan, accuracy="")
+    for group in _series_groups(rows):
+        ref = next((r for r in group if r["class"] == "ok"), None)
+        if ref is None:
+            continue
+        for r in group:
+            r["reference_fraction"] = ref["timestep_fraction"]
+            if r["class"] != "ok":
+                r["accuracy"] = "not run to the end" if r["class"] in ("unstable", "failed") else "drifting"
+                continue
+            bias = r["mu_star"] - ref["mu_star"]
+            se = math.hypot(r["mu_star_sem"], ref["mu_star_sem"]) if r is not ref else 0.0
+            r["mu_star_bias"], r["mu_star_bias_se"] = bias, se
+            r["accuracy"] = ("reference" if r is ref else
+                             "accurate" if abs(bias) <= tolerance + 2 * se else "biased")
+    return rows
+
+
+def largest_stable_fractions(rows: list[dict]) -> list[dict]:
+    """Per series of runs that differ only in the time-step fraction: which fractions ran ok,
+    the largest ok one, and the largest up to which every smaller one is ok too."""
     out = []
-    for rs in sorted(groups.values(), key=lambda g: (g[0]["timestep_rule"], g[0]["youngs_modulus_Pa"])):
-        E, rule = rs[0]["youngs_modulus_Pa"], rs[0]["timestep_rule"]
-        rs = sorted(rs, key=lambda r: r["timestep_fraction"])
-        if len(rs) < 2:
-            continue  # a single case says nothing about a limit
-        stable = None
+    for rs in _series_groups(rows):
+        ok = [r["timestep_fraction"] for r in rs if r["class"] == "ok"]
+        contiguous = None
         for r in rs:
             if r["class"] != "ok":
                 break
-            stable = r["timestep_fraction"]
-        first_bad = next((r for r in rs if r["class"] != "ok"), None)
-        out.append({"youngs_modulus_Pa": E, "timestep_rule": rule, "largest_ok_fraction": stable,
-                    "others": rs[0].get("others", ""),
-                    "first_failing_fraction": first_bad["timestep_fraction"] if first_bad else None,
-                    "first_failing_class": first_bad["class"] if first_bad else "",
-                    "fractions_tried": [r["timestep_fraction"] for r in rs]})
+            contiguous = r["timestep_fraction"]
+        accurate = [r["timestep_fraction"] for r in rs if r.get("accuracy") in ("reference", "accurate")]
+        out.append({"youngs_modulus_Pa": rs[0]["youngs_modulus_Pa"], "timestep_rule": rs[0]["timestep_rule"],
+                    "others": rs[0].get("others", ""), "fractions_tried": [r["timestep_fraction"] for r in rs],
+                    "ok_fractions": ok, "largest_ok_fraction": max(ok) if ok else None,
+                    "largest_contiguous_ok_fraction": contiguous,
+                    "not_ok": [(r["timestep_fraction"], r["class"]) for r in rs if r["class"] != "ok"],
+                    "largest_accurate_fraction": max(accurate) if accurate else None})
     return out
 
 
 def limits_text(limits: list[dict]) -> str:
-    lines = ["Largest stable time step (every fraction up to it ok):", ""]
+    """The limits in words, each statement read off the table's rows."""
+    lines = ["Time-step limits per series (dt as a fraction of the rule's reference time):", ""]
     for m in limits:
-        ok = "none tried ok" if m["largest_ok_fraction"] is None else f"{m['largest_ok_fraction']:g}"
-        bad = (f"; {m['first_failing_fraction']:g} is {m['first_failing_class']}"
-               if m["first_failing_fraction"] is not None else "; all tried fractions ok")
         other = "" if m.get("others", "base") in ("", "base") or m["others"].startswith("youngs") else f" [{m['others']}]"
-        lines.append(f"- E = {m['youngs_modulus_Pa']:.3g} Pa{other}, dt / {m['timestep_rule']}: {ok}{bad}"
-                     f" (tried {', '.join(f'{f:g}' for f in m['fractions_tried'])})")
+        head = f"- E = {m['youngs_modulus_Pa']:.3g} Pa{other}, dt / {m['timestep_rule']}"
+        ok = ", ".join(f"{f:g}" for f in m["ok_fractions"]) or "none"
+        bad = "; ".join(f"{f:g} {c}" for f, c in m["not_ok"]) or "none"
+        acc = "none" if m["largest_accurate_fraction"] is None else f"{m['largest_accurate_fraction']:g}"
+        lines.append(f"{head}: ok at {ok}; not ok: {bad}; largest stable {m['largest_ok_fraction'] or 'none'}"
+                     f" (every smaller one ok up to {m['largest_contiguous_ok_fraction'] or 'none'}); "
+                     f"largest accurate (mu* within the tolerance of the smallest ok dt): {acc}")
     return "\n".join(lines)
 
 

@@ -10,7 +10,9 @@ from shearcal.studies import stability, tables
 from shearcal.studies.plots import plot_study
 
 STABILITY_COLUMNS = [("case", "case"), ("class", "class"), ("why", "why"), ("timestep_over_t_bc", "dt/t_bc"),
-                     ("timestep_over_rayleigh", "dt/T_R"), ("mu_star", "mu*"), ("run", "run")]
+                     ("timestep_over_rayleigh", "dt/T_R"), ("mu_star", "mu*"), ("mu_star_sem", "SE"),
+                     ("mu_star_bias", "bias vs smallest ok dt"), ("mu_star_bias_se", "SE"), ("accuracy", "accuracy"),
+                     ("run", "run")]
 
 
 def run_study(settings: dict, runs: list[Path], out_nc: Path, out_csv: Path, out_md: Path, out_png: Path) -> str:
@@ -24,7 +26,8 @@ def run_study(settings: dict, runs: list[Path], out_nc: Path, out_csv: Path, out
     title = f"Study {settings['study']} ({settings['profile']} profile)"
     if spec["kind"] == "stability":
         rows = stability.stability_rows(runs, merge_run(settings, spec.get("base", {})))
-        footer = (rows[0]["criterion"] + "\n\n" + stability.limits_text(stability.largest_stable_fractions(rows))) if rows else ""
+        stability.add_accuracy(rows, settings["tolerance_mu_star"])
+        footer = (rows[0]["criterion"] + f"; accuracy: |bias| <= {settings['tolerance_mu_star']:g} + 2 SE" + "\n\n" + stability.limits_text(stability.largest_stable_fractions(rows))) if rows else ""
         tables.write_rows(rows, out_csv, out_md, title, STABILITY_COLUMNS, footer=footer)
         stability.plot_stability(rows, out_png)
     else:
