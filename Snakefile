@@ -3,15 +3,16 @@
 #   snakemake --cores 2 all --configfile config/smoke.yaml            smoke overlay (CI-sized)
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 # Put targets BEFORE --configfile: it takes every word after it as a config file.
-# Stage targets: hss_runs, studies, trade, benchmarks (and all). docs/architecture.md has the map.
+# Stage targets: hss_runs, studies, trade, benchmarks, calibrate, sweep (and all). docs/architecture.md has the map.
 import os
 import sys
 
 from shearcal.hss.render import HSS_STAGES
-from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, recommended_settings, resolve_hss_run,
-                                  study_run_names, uses_recommended)
-from shearcal.workflow_support import (as_json, benchmark_settings, convergence_settings, hss_settings,
-                                       load_workflow_config, study_settings, unreadable_outputs)
+from shearcal.calibration.runs import run_for_name as calibration_run_for_name, sweep_runs
+from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml,
+                                  recommended_settings, resolve_hss_run, study_run_names, uses_recommended)
+from shearcal.workflow_support import (as_json, benchmark_settings, calibration_settings_of, convergence_settings,
+                                       hss_settings, load_workflow_config, study_settings, unreadable_outputs)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in
 # Snakemake's order by load_workflow_config, which reads and validates them itself.
@@ -47,6 +48,7 @@ if _BAD:
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,
     study=r"[A-Za-z0-9_]+",
+    k=r"[0-9]+",
 
 
 include: "workflow/rules/common.smk"
@@ -54,6 +56,7 @@ include: "workflow/rules/hss.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/studies.smk"
 include: "workflow/rules/convergence.smk"
+include: "workflow/rules/calibration.smk"
 
 
 rule all:
@@ -66,3 +69,7 @@ rule all:
         rules.benchmarks.input,
         rules.studies.input,
         rules.trade.input,
+        rules.calibrate.input,
+        rules.sweep.output,
+        # a figure of every run the calibration's design proposed
+        lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w)],

@@ -119,6 +119,29 @@ studies:
          {youngs_modulus_Pa: 2.5e10}]
       - [{timestep_fraction: 0.25}, {timestep_fraction: 0.5}, {timestep_fraction: 0.75},
          {timestep_fraction: 1.0}]
+# Calibration of glass beads (paper section 5.2): numerics from the default profile's measured
+# trade (docs/measured/default_trade.csv), at the material's E (a calibrated mu_r belongs to the
+# E it was calibrated at: EPSD's k_r follows k_n).
+calibration:
+  material: glass_beads
+  experiment: {file: data/experimental/glass_beads/ft4_shear_cell.yaml}
+  sliding: {file: data/experimental/glass_beads/sliding_test.csv}
+  bulk_friction: tau_over_sigma_zz
+  base: {particles: 2000, inertial_number: 3.0e-3, strain: 4.0, timestep_fraction: 0.25,
+         rolling_model: epsd, rolling_damping_eta_r: 0.3}
+  numerics_source: >
+    docs/measured/default_trade.csv (rolling case): N = 2000 -0.006 +- 0.003, I = 3e-3 -0.0004 +- 0.005,
+    dt = 0.25 T_R +0.002 +- 0.005, 4 strain of window -0.0006 +- 0.0025 against the most accurate settings
+  numerics_predicted_mu_star_error: 0.01
+  mu_range: [0.05, 0.45]
+  mu_r_range: [0.0, 0.25]
+  initial_runs: 6
+  batch: 2
+  max_runs: 16
+  target_sd_mu_r: 0.005
+sweep:                          # paper Fig. 7: the grid on the calibration's numerics
+  mu: [0.05, 0.15, 0.25, 0.35, 0.45]
+  mu_r: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25]
 benchmark:                      # engine speed (rule benchmark_engines): quote only from a quiet machine
   strain: 0.05
   repeats: 3                    # packings per case: the scaling of 2 ranks varies by a few % between them

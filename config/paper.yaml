@@ -60,3 +60,7 @@ convergence:
     youngs_modulus_Pa: {study: table5_youngs_modulus, reference: max}
     timestep_fraction: null
     rolling_stiffness_factor: null
+calibration:                    # the paper's own HSS settings (hss.defaults above) for every run
+  base: {rolling_model: epsd, rolling_damping_eta_r: 0.3}
+  numerics_source: the paper's HSS settings (section 4.1; dt beyond the validated range, see hss.defaults)
+  numerics_predicted_mu_star_error: 0.01

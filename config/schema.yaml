@@ -121,6 +121,83 @@ properties:
           timestep_fraction: {$ref: "#/$defs/knob"}
           rolling_stiffness_factor: {$ref: "#/$defs/knob"}
 
+  calibration:
+    type: object
+    additionalProperties: false
+    description: >
+      Calibration of (mu, mu_r) against a shear-cell measurement (rule calibration, target
+      calibrate): a Gaussian-process emulator of HSS mu*, a posterior with the sliding test as
+      the prior on mu, and a sequential design that adds runs until the emulator's part of
+      mu_r's uncertainty is below target_sd_mu_r.
+    required: [material, experiment, sliding, base, numerics_source, numerics_predicted_mu_star_error]
+    properties:
+      material: {type: string, pattern: "^[A-Za-z0-9_.-]+$", description: "material name (data/experimental/<material>/)"}
+      experiment:
+        type: object
+        additionalProperties: false
+        description: "the shear cell's bulk friction: a file (bulk_friction_mu_star, _pm) or the numbers"
+        properties:
+          file: {type: string, description: "YAML with bulk_friction_mu_star and bulk_friction_mu_star_pm (repo-relative)"}
+          mu_star: {type: number, description: "mu*_exp [1] (instead of file)"}
+          mu_star_pm: {type: number, description: "its +- [1] (instead of file)"}
+      sliding:
+        type: object
+        additionalProperties: false
+        description: "the prior on mu: a sliding-test CSV (weight_N, mu, mu_pm) or the numbers"
+        properties:
+          file: {type: string, description: "sliding-test CSV (repo-relative)"}
+          mu: {type: number, description: "sliding friction [1] (instead of file)"}
+          mu_pm: {type: number, description: "its SD [1] (instead of file)"}
+      bulk_friction:
+        type: string
+        enum: [tau_over_sigma_zz, tau_over_P]
+        default: tau_over_sigma_zz
+        description: >
+          the HSS observable set against mu*_exp: tau_xz/sigma_zz matches the FT4's definition
+          (torque-derived shear stress over the normal stress on the shear plane, eqs 1-2);
+          tau_over_P is the paper's eq 28. The other one's mu_r is reported beside.
+      base: {$ref: "#/$defs/hss_run_override"}
+      numerics_source: {type: string, description: "where the numerics in base come from (a measured recommendation)"}
+      numerics_predicted_mu_star_error:
+        type: number
+        minimum: 0
+        maximum: 1
+        description: "the predicted |mu* error| of those numerics [1] (enters the budget as 'numerics')"
+      mu_range:
+        type: array
+        items: {type: number, minimum: 0, maximum: 10}
+        minItems: 2
+        maxItems: 2
+        default: [0.05, 0.45]
+        description: "swept sliding friction [lo, hi] [1]"
+      mu_r_range:
+        type: array
+        items: {type: number, minimum: 0, maximum: 1}
+        minItems: 2
+        maxItems: 2
+        default: [0.0, 0.25]
+        description: "swept rolling friction [lo, hi] [1] (the flat prior's support)"
+      initial_runs: {type: integer, minimum: 3, maximum: 100, default: 6, description: "space-filling runs of iteration 0"}
+      batch: {type: integer, minimum: 1, maximum: 32, default: 2, description: "runs added per iteration"}
+      max_runs: {type: integer, minimum: 3, maximum: 1000, default: 16, description: "run budget of the design"}
+      max_iterations: {type: integer, minimum: 1, maximum: 100, default: 12, description: "iteration budget of the design"}
+      target_sd_mu_r:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.005
+        description: "stop once the emulator's SD of the calibrated mu_r is at most this [1]"
+      seed: {type: integer, minimum: 0, default: 7, description: "seed of the space-filling start and the emulator fit"}
+
+  sweep:
+    type: object
+    additionalProperties: false
+    description: >
+      The (mu, mu_r) grid (rule sweep, paper Fig. 7) on the calibration's base, so that its
+      answer is the sequential design's reference; shares runs with the studies where they agree.
+    properties:
+      mu: {type: array, items: {type: number, minimum: 0, maximum: 10}, description: "sliding frictions [1]"}
+      mu_r: {type: array, items: {type: number, minimum: 0, maximum: 1}, description: "rolling frictions [1]"}
+
   benchmark:
     type: object
     additionalProperties: false

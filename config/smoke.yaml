@@ -67,6 +67,20 @@ studies:                        # reduced versions of the paper's Tables 3, 4, 5
   timestep_rolling: null
   recommended_check: null
   stability_timestep_E: null
+calibration:                    # the loop end to end on tiny systems: start, two iterations
+  base: {particles: 300, inertial_number: 1.0e-2, strain: 1.5, timestep_fraction: 0.25,
+         rolling_model: epsd, rolling_damping_eta_r: 0.3}
+  numerics_source: smoke numerics (not physics-grade)
+  numerics_predicted_mu_star_error: 0.03
+  mu_range: [0.15, 0.35]
+  mu_r_range: [0.0, 0.2]
+  initial_runs: 4
+  batch: 2
+  max_runs: 8
+  max_iterations: 3
+sweep:                          # a 2 x 2 corner
+  mu: [0.15, 0.35]
+  mu_r: [0.0, 0.2]
 benchmark:
   strain: 0.2
   repeats: 1

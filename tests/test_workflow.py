@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 import xarray as xr
+import yaml
 
 from shearcal.core.config import hss_run_name, hss_runs_by_name, load_config, resolve_hss_run
 from shearcal.hss.run import run_hss, settings_for
@@ -250,3 +251,40 @@ def test_recommended_settings_cost_what_they_say(smoke_tree):
     knobs = {r["knob"] for r in csv.DictReader(open(smoke_tree / "results/smoke/convergence/trade.csv"))
              if r["case"] == "base"}
     assert_figure(smoke_tree / "results/smoke/convergence/trade.png", (3.2 * len(knobs), 2.6 * 3))
+
+
+def test_calibration_runs_its_loop_and_reports_the_pair(smoke_tree):
+    """Smoke: the space-filling start and at least two design iterations, then calibration.nc
+    with the pair (or an 'unreachable' verdict with its reason), its budget and both figures."""
+    cal = smoke_tree / "results/smoke/calibration"
+    iterations = sorted(cal.glob("iterations/*.yaml"))
+    assert len(iterations) >= 3  # 0 (start), 1, 2 ...
+    ds = xr.open_dataset(cal / "calibration.nc")
+    assert ds.attrs["status"] in ("ok", "unreachable")
+    if ds.attrs["status"] == "ok":
+        assert ds.attrs["mu_r_68_low"] <= ds.attrs["mu_r_median"] <= ds.attrs["mu_r_68_high"]
+        for source in ("experiment", "simulation", "numerics", "sliding_test"):
+            assert np.isfinite(ds.attrs[f"budget_{source}_sd_mu_r"])
+        assert "mu_r = " in (cal / "calibration.md").read_text()
+    else:
+        assert "not reachable" in ds.attrs["status_reason"]
+    for var in ds.data_vars.values():
+        assert "long_name" in var.attrs
+    assert ds.sizes["run"] >= 6  # the start's 4 and at least one batch
+    assert_figure(cal / "figure7.png", (6.5, 4.5))
+    assert_figure(cal / "map.png", (6.5, 4.5))
+    sweep = xr.open_dataset(smoke_tree / "results/smoke/sweep/sweep.nc")
+    assert sweep["mu_star_zz_mean"].dims == ("mu", "mu_r") and sweep.sizes["mu"] == 2 and sweep.sizes["mu_r"] == 2
+    assert (sweep["status"].values == "ok").all()
+
+
+def test_a_users_own_material_goes_through_the_same_dag(smoke_tree):
+    out = subprocess.run([*SNAKEMAKE, "--cores", "2", "calibrate", "--configfile", "config/smoke.yaml",
+                          "config/materials/synthetic_smoke.yaml"], cwd=smoke_tree, capture_output=True, text=True,
+                         timeout=900)
+    assert out.returncode == 0, (out.stdout + out.stderr)[-3000:]
+    ds = xr.open_dataset(smoke_tree / "results/synthetic_smoke/calibration/calibration.nc")
+    assert ds.attrs["experiment_material"] == "synthetic_smoke" and ds.attrs["experiment_mu_star"] == 0.40
+    # its runs are its own (its particles): named apart from the glass beads' by their folder
+    with xr.open_dataset(next((smoke_tree / "results/synthetic_smoke/hss").glob("*/run.nc"))) as run:
+        assert yaml.safe_load(run.attrs["config"])["material"]["diameter_m"] == 1.0e-3

@@ -67,6 +67,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-run-length", required=True, help="run_length.csv: the adaptive rule replayed")
     p.add_argument("--out-png", required=True)
     p.add_argument("summaries", nargs="+", help="study=path/to/summary.nc")
+    p = sub.add_parser("calibration-iteration", help="one iteration of the calibration's sequential design")
+    _add_settings(p)
+    p.add_argument("--iteration", type=int, required=True)
+    p.add_argument("--out", required=True, help="the iteration's YAML (stop, proposals)")
+    p.add_argument("runs", nargs="*", help="run.nc of every run proposed before this iteration")
+    p = sub.add_parser("calibration", help="the calibrated (mu, mu_r): calibration.nc, .md, Fig. 7, map")
+    _add_settings(p)
+    p.add_argument("--iteration-file", action="append", required=True, help="each iteration's YAML, in order")
+    p.add_argument("--out-nc", required=True)
+    p.add_argument("--out-md", required=True)
+    p.add_argument("--out-fig7", required=True)
+    p.add_argument("--out-map", required=True)
+    p.add_argument("runs", nargs="+")
+    p = sub.add_parser("sweep", help="the (mu, mu_r) grid: sweep.nc, sweep.md, Fig. 7")
+    _add_settings(p)
+    p.add_argument("--out-nc", required=True)
+    p.add_argument("--out-md", required=True)
+    p.add_argument("--out-fig7", required=True)
+    p.add_argument("runs", nargs="+")
     p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
     _add_settings(p)
     p.add_argument("--out", required=True, help="CSV to write")
@@ -120,6 +139,20 @@ def main(argv: list[str] | None = None) -> int:
             summaries = dict(item.split("=", 1) for item in args.summaries)
             print(run_convergence(_settings(args, ws.convergence_settings), summaries, args.out_yaml, args.out_csv,
                                   args.out_png, args.out_run_length))
+        elif args.command in ("calibration-iteration", "calibration", "sweep"):
+            from shearcal.calibration import stage
+
+            settings = _settings(args, ws.calibration_settings_of)
+            if args.command == "calibration-iteration":
+                print(stage.run_iteration(settings, args.iteration, [Path(r) for r in args.runs], Path(args.out)))
+            elif args.command == "calibration":
+                ds = stage.run_final(settings, [Path(p) for p in args.iteration_file], [Path(r) for r in args.runs],
+                                     Path(args.out_nc), Path(args.out_md), Path(args.out_fig7), Path(args.out_map))
+                print(Path(args.out_md).read_text())
+            else:
+                stage.run_sweep(settings, [Path(r) for r in args.runs], Path(args.out_nc), Path(args.out_md),
+                                Path(args.out_fig7))
+                print(Path(args.out_md).read_text())
         elif args.command == "benchmark":
             from shearcal.benchmark.engines import run_benchmarks
 

@@ -59,6 +59,12 @@ def convergence_settings(config: dict) -> dict:
     return {**_common(config), "hss": {"defaults": config["hss"]["defaults"]}, "convergence": config["convergence"]}
 
 
+def calibration_settings_of(config: dict) -> dict:
+    """The calibration's and the sweep's jobs: the measurements, the design and the runs' base."""
+    return {**_common(config), "profile": config["profile"], "hss": {"defaults": config["hss"]["defaults"]},
+            "calibration": config["calibration"], "sweep": config.get("sweep") or {}}
+
+
 def benchmark_settings(config: dict) -> dict:
     # a whole (small) config: the benchmark validates its shortened run like any other
     return {**_common(config), "profile": config["profile"], "runner": {**_common(config)["runner"], "mpi_ranks": 1},

@@ -12,7 +12,11 @@ def hss_run_of(name):
     try:
         return find_hss_run(CFG, name)[1]
     except KeyError:
-        return find_hss_run(CFG, name, recommended_now())[1]
+        pass
+    run = calibration_run_for_name(CFG, name)  # a run the sequential design proposed
+    if run is not None:
+        return run
+    return find_hss_run(CFG, name, recommended_now())[1]
 
 
 def hss_job_settings(wildcards):

@@ -163,8 +163,33 @@ def validate_config(config: dict) -> dict:
             if study not in config["studies"]:
                 raise ConfigError(f"config key '{key}' = '{study}': no such study under 'studies' "
                                   f"(known: {', '.join(sorted(config['studies'])) or 'none'})")
+    if config.get("calibration"):
+        _check_calibration(config)
+    elif config.get("sweep"):
+        raise ConfigError("config key 'sweep': the sweep runs on the calibration's base; give a 'calibration' section")
     hss_runs_by_name(config)  # duplicate names with different settings are an error
     return config
+
+
+def _check_calibration(config: dict) -> None:
+    """The measurements readable and sane, the ranges ordered, the runs valid: all before any run."""
+    from shearcal.calibration.experiment import read_measurements
+    from shearcal.calibration.runs import calibration_run
+
+    cal = config["calibration"]
+    read_measurements(cal)
+    for key in ("mu_range", "mu_r_range"):
+        lo, hi = cal[key]
+        if not lo < hi:
+            raise ConfigError(f"config key 'calibration.{key}' = {cal[key]}: must be [lower, upper] with lower < upper")
+    for mu in cal["mu_range"]:
+        for mu_r in cal["mu_r_range"]:
+            _check_run(calibration_run(config, mu, mu_r), "calibration.base", config)
+    sweep = config.get("sweep") or {}
+    for key, rng in (("mu", cal["mu_range"]), ("mu_r", cal["mu_r_range"])):
+        outside = [v for v in sweep.get(key, []) if not rng[0] - 1e-12 <= v <= rng[1] + 1e-12]
+        if outside:
+            raise ConfigError(f"config key 'sweep.{key}': {outside} outside calibration.{key}_range {rng}")
 
 
 ENGINE_ROLLING_MODELS = {"native": ("none", "sds"), "plugin": ("none", "cdt", "epsd", "epsd2")}
@@ -422,6 +447,10 @@ def hss_runs_by_name(config: dict, recommended: dict | None = None) -> dict[str,
         if uses_recommended(config, study) and recommended is None:
             continue
         sources += [(f"studies.{study}", r) for r in study_runs(config, study, recommended)]
+    if config.get("calibration"):
+        from shearcal.calibration.runs import sweep_runs  # calibration.runs builds on this module
+
+        sources += [("sweep", r) for r in sweep_runs(config)]
     for where, run in sources:
         name = hss_run_name(run)
         run = run_identity(run)

@@ -1,0 +1,15 @@
+# A user's own material, as a config overlay plus its measured data (data/experimental/<name>/):
+#   snakemake --cores 2 calibrate --configfile config/materials/synthetic_smoke.yaml
+# This one is made up (a CI check that a second material goes through the same DAG): denser,
+# larger and softer than the glass beads, with its own shear test and sliding test.
+profile: synthetic_smoke
+material:
+  youngs_modulus_Pa: 1.0e+8
+  poisson_ratio: 0.25
+  restitution: 0.7
+  density_kg_m3: 3000.0
+  diameter_m: 1.0e-3
+calibration:
+  material: synthetic_smoke
+  experiment: {file: data/experimental/synthetic_smoke/shear_test.yaml}
+  sliding: {file: data/experimental/synthetic_smoke/sliding_test.csv}

@@ -1,0 +1,90 @@
+"""A material's measurements, read and checked before any simulation: the shear cell's bulk
+friction mu*_exp +- and the sliding test's mu +- (the prior on the sliding friction).
+
+Files live in ``data/experimental/<material>/`` (see its README); the ``calibration`` section
+of the config names them, or gives the numbers directly.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from shearcal.core.config import REPO_ROOT, ConfigError, read_yaml
+
+
+@dataclass(frozen=True)
+class Measurements:
+    material: str
+    mu_star: float  # the shear cell's bulk friction (its definition: tau / sigma on the shear plane)
+    mu_star_pm: float  # its +- (the paper's spread over repeats)
+    mu: float  # sliding friction from the sliding test: the prior's mean
+    mu_pm: float  # the prior's standard deviation
+    mu_source: str  # which rows, and why that uncertainty
+
+    def as_attrs(self) -> dict:
+        return {f"experiment_{k}": v for k, v in self.__dict__.items()}
+
+
+def _path(name: str) -> Path:
+    p = Path(name)
+    return p if p.is_absolute() else REPO_ROOT / p
+
+
+def _positive(value, key: str) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{key}: {value!r} is not a number") from None
+    if not (math.isfinite(x) and x > 0):
+        raise ConfigError(f"{key}: {value!r} must be a finite number > 0")
+    return x
+
+
+def sliding_prior(rows: list[dict], where: str) -> tuple[float, float, str]:
+    """The prior on mu from the sliding test's rows (one per normal weight).
+
+    All rows pooled by inverse variance: the contact law is Coulomb's, so mu does not depend on
+    the load, and the paper's two weights agree within their spreads (0.23 +- 0.071, 0.21 +-
+    0.063). The SD is the spread of one measurement, not the standard error of the mean: the
+    sliding test measures glued monolayers, a proxy for the contact mu (the paper expects the
+    simulated sliding force slightly lower), and that bias does not average out over repeats.
+    """
+    if not rows:
+        raise ConfigError(f"{where}: no sliding-test rows")
+    mus = [_positive(r.get("mu"), f"{where}: mu") for r in rows]
+    pms = [_positive(r.get("mu_pm"), f"{where}: mu_pm") for r in rows]
+    weights = [1.0 / pm**2 for pm in pms]
+    mean = sum(w * m for w, m in zip(weights, mus)) / sum(weights)
+    spread = math.sqrt(len(pms) / sum(weights))  # the rows' typical spread (harmonic in variance)
+    return mean, spread, (f"sliding test {where}: {len(rows)} row(s) pooled by inverse variance; SD = the spread "
+                          "of one measurement (a proxy for the contact mu, its bias does not average out)")
+
+
+def read_measurements(calibration: dict) -> Measurements:
+    """The measurements the ``calibration`` config section names, checked (ConfigError names the
+    file or key: a negative, missing or non-finite value never reaches a simulation)."""
+    exp = calibration["experiment"]
+    if "file" in exp:
+        data = read_yaml(_path(exp["file"]))
+        where = exp["file"]
+        mu_star, pm = data.get("bulk_friction_mu_star"), data.get("bulk_friction_mu_star_pm")
+    else:
+        where, mu_star, pm = "calibration.experiment", exp.get("mu_star"), exp.get("mu_star_pm")
+    mu_star = _positive(mu_star, f"{where}: bulk_friction_mu_star")
+    pm = _positive(pm, f"{where}: bulk_friction_mu_star_pm (its uncertainty; must be given and > 0)")
+    if mu_star >= 1.5:
+        raise ConfigError(f"{where}: bulk_friction_mu_star = {mu_star}: no sphere packing in simple shear comes near "
+                          "(mu* of monodisperse spheres stays below ~0.7 even with strong rolling resistance)")
+    sliding = calibration["sliding"]
+    if "file" in sliding:
+        with open(_path(sliding["file"])) as fh:
+            rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+        mu, mu_pm, source = sliding_prior(rows, sliding["file"])
+    else:
+        mu = _positive(sliding.get("mu"), "calibration.sliding.mu")
+        mu_pm = _positive(sliding.get("mu_pm"), "calibration.sliding.mu_pm")
+        source = "calibration.sliding: given mu +- (its SD)"
+    return Measurements(calibration["material"], mu_star, pm, mu, mu_pm, source)

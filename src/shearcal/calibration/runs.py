@@ -1,0 +1,70 @@
+"""The HSS runs of the calibration stage: named by their physics like every run, so that the
+sweep's grid, the sequential design and the studies share whatever they have in common."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from shearcal.core.config import hss_run_name, merge_run
+
+# the observable whose definition matches the shear cell's (eqs 1-2: torque-derived shear
+# stress over the normal stress on the shear plane, normal to z in HSS), and the other one
+OBSERVABLES = {
+    "tau_over_sigma_zz": ("steady_mu_star_zz_mean", "steady_mu_star_zz_sem", "tau_xz / sigma_zz"),
+    "tau_over_P": ("steady_mu_star_mean", "steady_mu_star_sem", "tau_xz / P (eq 28)"),
+}
+
+
+def calibration_run(config: dict, mu: float, mu_r: float) -> dict:
+    """The run of the calibration at (mu, mu_r): hss.defaults, the calibration's base (its
+    numerics, rolling law, pressure), then the pair."""
+    return merge_run(config, config["calibration"]["base"], {"sliding_friction": float(mu), "rolling_friction": float(mu_r)})
+
+
+def sweep_runs(config: dict) -> list[dict]:
+    """The sweep's grid on the calibration's base (the same numerics, so the grid's answer and
+    the sequential design's can be compared run for run)."""
+    sweep = config.get("sweep") or {}
+    return [calibration_run(config, mu, mu_r) for mu in sweep.get("mu", []) for mu_r in sweep.get("mu_r", [])]
+
+
+def run_for_name(config: dict, name: str) -> dict | None:
+    """The calibration run called ``name``, if it is one (any pair on the calibration's base)."""
+    from shearcal.core.config import parse_hss_run_name
+
+    if "calibration" not in config:
+        return None
+    try:
+        parsed = parse_hss_run_name(name)
+    except ValueError:
+        return None
+    run = calibration_run(config, parsed["sliding_friction"], parsed["rolling_friction"])
+    return run if hss_run_name(run) == name else None
+
+
+def observations(paths, observable: str) -> dict:
+    """(mu, mu_r), mu* and its SE of each run, and the runs left out (status not ok) with why."""
+    mean_key, sem_key, _ = OBSERVABLES[observable]
+    x, y, se, names, costs, left_out = [], [], [], [], [], []
+    for p in paths:
+        with xr.open_dataset(p) as ds:
+            attrs = dict(ds.attrs)
+        run = json.loads(attrs["run_parameters"])
+        if attrs["status"] != "ok" or not np.isfinite(float(attrs.get(sem_key, np.nan))):
+            left_out.append({"run": attrs["run_name"], "status": attrs["status"], "reason": attrs["status_reason"]})
+            continue
+        x.append((run["sliding_friction"], run["rolling_friction"]))
+        y.append(float(attrs[mean_key]))
+        se.append(float(attrs[sem_key]))
+        names.append(attrs["run_name"])
+        costs.append(float(attrs.get("cpu_time_s", np.nan)))
+    return {"x": np.array(x, float).reshape(-1, 2), "y": np.array(y), "se": np.array(se), "runs": names,
+            "cpu_time_s": np.array(costs), "left_out": left_out}
+
+
+def run_paths(results: Path, names) -> list[Path]:
+    return [Path(results) / "hss" / n / "run.nc" for n in names]

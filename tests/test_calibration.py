@@ -1,0 +1,160 @@
+"""The calibration on synthetic surfaces with known answers: the emulator within its stated
+uncertainty, the inversion back to the known mu_r, the sequential design cheaper than the grid,
+and bad measurements refused before any run."""
+
+import math
+
+import numpy as np
+import pytest
+
+from shearcal.calibration import design
+from shearcal.calibration.emulator import fit_emulator, leave_one_out
+from shearcal.calibration.experiment import Measurements, read_measurements, sliding_prior
+from shearcal.calibration.inversion import calibrate, crossing
+from shearcal.core.config import ConfigError, layered_config, validate_config
+from conftest import REPO
+
+LOWER, UPPER = np.array([0.05, 0.0]), np.array([0.45, 0.25])
+SE = 0.004
+
+
+def surface(x):
+    """A Fig. 7-like mu*(mu, mu_r): rising at a decreasing rate in mu, nearly linear in mu_r."""
+    x = np.atleast_2d(x)
+    mu, mur = x[:, 0], x[:, 1]
+    return 0.30 + 0.35 * (1 - np.exp(-mu / 0.12)) * 0.25 + 0.9 * mur - 0.6 * mur**2 + 0.25 * mu * mur
+
+
+def noisy(x, seed):
+    return surface(x) + np.random.default_rng(seed).normal(0, SE, len(x))
+
+
+def meas_for(mu_r_true=0.2, mu=0.23, pm=0.02, mu_pm=0.05):
+    return Measurements("synthetic", float(surface([(mu, mu_r_true)])[0]), pm, mu, mu_pm, "test")
+
+
+def grid_points(n_mu=5, n_mur=6):
+    return np.array([(a, b) for a in np.linspace(LOWER[0], UPPER[0], n_mu) for b in np.linspace(LOWER[1], UPPER[1], n_mur)])
+
+
+def test_emulator_recovers_a_known_surface_within_its_uncertainty():
+    x = grid_points()
+    em = fit_emulator(x, noisy(x, 1), np.full(len(x), SE), LOWER, UPPER)
+    test = np.random.default_rng(2).uniform(LOWER, UPPER, (300, 2))
+    mean, sd = em.predict(test)
+    z = (mean - surface(test)) / sd
+    assert np.mean(np.abs(z) < 2) > 0.9  # honest: the truth inside 2 SD almost everywhere
+    assert np.max(np.abs(mean - surface(test))) < 0.02  # and useful: close to it
+    loo = leave_one_out(em, x, noisy(x, 1), np.full(len(x), SE))
+    assert 0.5 < loo["rms_z"] < 2.0
+
+
+def test_scatter_beyond_the_stated_errors_is_reported_not_hidden():
+    """Runs whose scatter is 5x their stated SE: the fit says so (its excess-noise SD), instead of
+    bending the surface through the noise; honest runs show (nearly) none."""
+    x = grid_points()
+    y = surface(x) + np.random.default_rng(3).normal(0, 5 * SE, len(x))
+    em = fit_emulator(x, y, np.full(len(x), SE), LOWER, UPPER)
+    assert em.excess_noise_sd > 2.5 * SE
+    test = np.random.default_rng(6).uniform(LOWER, UPPER, (200, 2))
+    mean, sd = em.predict(test)
+    assert np.mean(np.abs(mean - surface(test)) < 2 * sd + 1e-3) > 0.85
+    honest = fit_emulator(x, noisy(x, 3), np.full(len(x), SE), LOWER, UPPER)
+    assert honest.excess_noise_sd < SE
+
+
+def test_inversion_returns_the_known_mu_r_and_the_valley():
+    x = grid_points()
+    em = fit_emulator(x, noisy(x, 4), np.full(len(x), SE), LOWER, UPPER)
+    meas = meas_for(0.2)
+    result = calibrate(em, meas, LOWER, UPPER, numerics_mu_star_error=0.01)
+    assert result["status"] == "ok"
+    lo, hi = result["mu_r_68"]
+    assert lo < 0.2 < hi and abs(result["mu_r_median"] - 0.2) < 0.015
+    # every budget entry is positive and finite; the experiment's is about pm / slope
+    b = result["budget"]
+    assert all(math.isfinite(v) and v > 0 for v in b.values())
+    slope = 0.9 - 1.2 * 0.2 + 0.25 * 0.23
+    assert b["experiment"] == pytest.approx(0.02 / slope, rel=0.2)
+    # the valley at mu = 0.45 is where the surface meets mu*_exp there, inside the band
+    mus = result["grid_mu"]
+    r45 = crossing(result["grid_mu_r"], surface(np.column_stack([np.full(101, 0.45), result["grid_mu_r"]])), meas.mu_star)
+    i = int(np.argmin(np.abs(mus - 0.45)))
+    v = result["valley"]
+    assert v["mu_r_low"][i] <= r45 <= v["mu_r_high"][i]
+    assert abs(v["mu_r"][i] - r45) < 0.01
+
+
+def test_an_unreachable_experiment_is_a_result_not_an_extrapolation():
+    x = grid_points()
+    em = fit_emulator(x, noisy(x, 5), np.full(len(x), SE), LOWER, UPPER)
+    meas = Measurements("synthetic", 0.9, 0.02, 0.23, 0.05, "test")
+    result = calibrate(em, meas, LOWER, UPPER)
+    assert result["status"] == "unreachable" and "not reachable in the swept range" in result["reason"]
+    assert "mu_r_median" not in result
+
+
+def _design_loop(meas, target_sd, max_runs=30, seed=0):
+    x = design.initial_design(LOWER, UPPER, 6, seed)
+    for it in range(20):
+        y = noisy(x, 100 + it)
+        em = fit_emulator(x, y, np.full(len(x), SE), LOWER, UPPER, seed=seed)
+        result = calibrate(em, meas, LOWER, UPPER)
+        sd = result["budget"]["simulation"]
+        if sd <= target_sd or len(x) >= max_runs:
+            return x, result, sd
+        x = np.vstack([x, design.propose(em, meas, x, LOWER, UPPER, 2, SE**2)])
+    return x, result, sd
+
+
+def test_sequential_design_reaches_the_target_in_fewer_runs_than_the_grid():
+    meas = meas_for(0.2)
+    x, result, sd = _design_loop(meas, 0.002)
+    assert sd <= 0.002
+    assert 6 < len(x) < 30  # it had to add runs, and needed fewer than the 5 x 6 grid
+    assert abs(result["mu_r_median"] - 0.2) < 0.015
+    # the runs it added sit near the valley at the sliding test's mu, not all over the box
+    added = x[6:]
+    near = np.abs(added[:, 0] - meas.mu) <= 2 * meas.mu_pm + 0.02
+    assert near.mean() >= 0.5
+    # no point twice (a repeated name would be the same run, no new information)
+    assert len(np.unique(x, axis=0)) == len(x)
+
+
+def test_initial_design_fills_the_box_on_the_snapping_grid():
+    pts = design.initial_design(LOWER, UPPER, 6, 7)
+    assert len(pts) == 6
+    assert np.all(pts >= LOWER) and np.all(pts <= UPPER)
+    assert np.allclose(pts / design.STEP, np.round(pts / design.STEP))
+    # one point per sixth of each range (Latin hypercube)
+    for d in range(2):
+        bins = np.floor((pts[:, d] - LOWER[d]) / (UPPER[d] - LOWER[d]) * 6 - 1e-9).clip(0, 5)
+        assert len(set(bins)) >= 5  # snapping may merge two neighbours at most
+
+
+def test_the_sliding_prior_pools_both_weights():
+    mu, sd, why = sliding_prior([{"mu": "0.23", "mu_pm": "0.071"}, {"mu": "0.21", "mu_pm": "0.063"}], "Table 1")
+    assert 0.21 < mu < 0.23 and 0.063 < sd < 0.071 and "pooled" in why
+    glass = read_measurements(layered_config()["calibration"])
+    assert glass.mu_star == 0.46 and glass.mu_star_pm == 0.02 and glass.mu == pytest.approx(mu)
+
+
+@pytest.mark.parametrize("experiment, words", [
+    ({"mu_star": 0.46}, "must be given"),
+    ({"mu_star": 0.46, "mu_star_pm": -0.02}, "> 0"),
+    ({"mu_star": -0.1, "mu_star_pm": 0.02}, "> 0"),
+    ({"mu_star": 2.0, "mu_star_pm": 0.02}, "no sphere packing"),
+    ({"file": "data/experimental/missing/shear.yaml"}, "no such config file"),
+])
+def test_bad_measurements_are_refused_before_any_run(experiment, words):
+    cfg = layered_config(REPO / "config" / "smoke.yaml")
+    cfg["calibration"]["experiment"] = experiment
+    with pytest.raises(ConfigError, match=words):
+        validate_config(cfg)
+
+
+def test_a_sweep_outside_the_calibration_range_is_refused():
+    cfg = layered_config(REPO / "config" / "smoke.yaml")
+    cfg["sweep"]["mu"] = [0.15, 0.9]
+    with pytest.raises(ConfigError, match="sweep.mu"):
+        validate_config(cfg)
