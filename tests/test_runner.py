@@ -18,7 +18,7 @@ def tiny_config(**overrides):
     # failure-path runs: deliberately outside the validated numerics
     cfg["hss"]["defaults"].update({"particles": 100, "unvalidated_numerics": True, **overrides})
     cfg["hss"]["runs"] = [{}]
-    cfg["studies"], cfg["convergence"] = {}, {}
+    cfg["studies"], cfg["convergence"], cfg["sweep"] = {}, {}, {}  # only this run
     return validate_config(cfg)
 
 

@@ -212,7 +212,9 @@ def test_study_tables_set_ours_beside_the_paper(smoke_tree):
             float(r["mu_star_sem"]) ** 2 + float(r["paper_mu_star_pm"]) ** 2) ** 0.5
         assert z == pytest.approx(expected)
     t7 = list(csv.DictReader(open(smoke_tree / "results/smoke/studies/table7_rolling_models/table.csv")))
-    assert {r["paper_column"] for r in t7} == {"CDT", "EPSD_eta0", "EPSD_eta0.3", "EPSD2"}
+    assert {r["paper_column"] for r in t7} == {"CDT", "EPSD_eta0", "EPSD_eta0.3", "EPSD2", "all models (mu_r = 0)"}
+    no_rolling = [r for r in t7 if float(r["mu_r"]) == 0]
+    assert len(no_rolling) == 1 and float(no_rolling[0]["paper_mu_star"]) == 0.337  # one run, one row
 
 
 def test_later_stage_runs_on_the_recommended_settings(smoke_tree):

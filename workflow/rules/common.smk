@@ -53,3 +53,40 @@ def convergence_inputs(wildcards):
     # the averaging-window knob comes from the first long run of hss.runs
     inputs["window_run"] = f"{RESULTS}/hss/{HSS_RUN_LIST_ORDERED[0]}/run.nc"
     return inputs
+
+
+# ---- calibration (workflow/rules/calibration.smk) ----
+CAL = f"{RESULTS}/calibration"
+
+
+def calibration_settings():
+    return as_json(calibration_settings_of(CFG))
+
+
+def proposals_of(path):
+    """Run names an iteration file proposes."""
+    return [p["run"] for p in (read_yaml(path).get("proposals") or [])]
+
+
+def iteration_runs(wildcards):
+    """run.nc of every run proposed by the iterations before {k} (each known once it is done)."""
+    names = []
+    for j in range(int(wildcards.k)):
+        names += proposals_of(checkpoints.calibration_iteration.get(k=str(j)).output.yaml)
+    return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(set(names)))
+
+
+def final_iterations():
+    """The iteration files up to the one that stopped (the design's own budget bounds the loop)."""
+    files = []
+    for k in range(CFG["calibration"]["max_iterations"] + 1):
+        path = checkpoints.calibration_iteration.get(k=str(k)).output.yaml
+        files.append(path)
+        if read_yaml(path)["stop"]:
+            return files
+    return files
+
+
+def final_runs(wildcards):
+    names = sorted({n for f in final_iterations() for n in proposals_of(f)})
+    return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=names)

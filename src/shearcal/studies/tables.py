@@ -76,6 +76,10 @@ def _match(row: dict, compare_with: str, paper: dict) -> list[tuple[str, dict]]:
         for entry in t7["rows"]:
             if not (_close(row["sliding_friction"], entry["mu"], 1e-6) and abs(row["rolling_friction"] - entry["mu_r"]) < 1e-9):
                 continue
+            if row["rolling_model"] == "none" and len(set(entry["values"])) == 1:
+                # without rolling the four laws are one run, and the paper's columns agree: one row
+                out.append(("all models (mu_r = 0)", {"mu_star": entry["values"][0], "mu_star_pm": float("nan")}))
+                continue
             for col, value in zip(t7["columns"], entry["values"]):
                 model, eta = TABLE7_COLUMNS[col]
                 if row["rolling_model"] == "none" or (
