@@ -70,6 +70,7 @@ rule all:
         rules.studies.input,
         rules.trade.input,
         rules.calibrate.input,
+        [f"{RESULTS}/calibration/numerics_check.md"] if CFG["convergence"]["knobs"] else [],
         rules.sweep.output,
         # a figure of every run the calibration's design proposed
         lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w)],

@@ -134,11 +134,14 @@ calibration:
     dt = 0.25 T_R +0.002 +- 0.005, 4 strain of window -0.0006 +- 0.0025 against the most accurate settings
   numerics_predicted_mu_star_error: 0.01
   mu_range: [0.05, 0.45]
-  mu_r_range: [0.0, 0.25]
+  # wider than the sweep's 0.25: with tau/sigma_zz glass beads need mu_r ~ 0.25 at the sliding
+  # test's mu, and an interval cut by the range is no interval
+  mu_r_range: [0.0, 0.4]
   initial_runs: 6
   batch: 2
   max_runs: 16
   target_sd_mu_r: 0.005
+  report_E: [2.5e+7, 2.5e+9]    # what softer or stiffer particles would need
 sweep:                          # paper Fig. 7: the grid on the calibration's numerics
   mu: [0.05, 0.15, 0.25, 0.35, 0.45]
   mu_r: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25]

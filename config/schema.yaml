@@ -187,6 +187,14 @@ properties:
         default: 0.005
         description: "stop once the emulator's SD of the calibrated mu_r is at most this [1]"
       seed: {type: integer, minimum: 0, default: 7, description: "seed of the space-filling start and the emulator fit"}
+      report_E:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 1.0e+13}
+        default: []
+        description: >
+          other Young's moduli [Pa] to report the calibrated mu_r at (three runs each around the
+          calibrated pair, at the sliding test's mu): what softening the particles costs, since a
+          calibrated mu_r belongs to the E it was calibrated at (EPSD's k_r follows k_n)
 
   sweep:
     type: object

@@ -78,6 +78,7 @@ calibration:                    # the loop end to end on tiny systems: start, tw
   batch: 2
   max_runs: 8
   max_iterations: 3
+  report_E: [2.5e+7]
 sweep:                          # a 2 x 2 corner
   mu: [0.15, 0.35]
   mu_r: [0.0, 0.2]

@@ -41,3 +41,18 @@ def test_truncated_netcdf_is_not_readable(tmp_path):
     (tmp_path / "text.nc").write_text("not a netCDF file\n")
     assert not atomic.netcdf_is_readable(tmp_path / "text.nc")
     assert not atomic.netcdf_is_readable(tmp_path / "missing.nc")
+
+
+def test_outputs_are_readable_by_others(tmp_path):
+    """0644, not the 0600 of the temporary file they were written to."""
+    import stat
+
+    import matplotlib.pyplot as plt
+    import xarray as xr
+
+    atomic.write_text(tmp_path / "a.txt", "x")
+    atomic.write_netcdf(xr.Dataset({"v": ("t", [1.0])}), tmp_path / "a.nc")
+    fig, _ = plt.subplots()
+    atomic.save_figure(fig, tmp_path / "a.png")
+    for name in ("a.txt", "a.nc", "a.png"):
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o644, name

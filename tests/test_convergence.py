@@ -130,3 +130,37 @@ def test_recommendation_must_hold_in_every_case(cfg):
     rolling_partial = {"rolling": {"youngs_modulus_Pa": knob_points(
         synthetic_summary("youngs_modulus_Pa", [2.5e8, 2.5e9], [0.482, 0.487], se=0.0005), "youngs_modulus_Pa", "max")}}
     assert recommend(cfg, base, 0.01, rolling_partial)["settings"] == {"youngs_modulus_Pa": 2.5e8}
+
+
+def test_noise_alone_does_not_push_the_choice_to_the_dearest_setting(cfg):
+    """A time-step knob with no effect beyond the noise (as the default profile's: -0.0008 +-
+    0.0046 and +0.0021 +- 0.0035 against dt = 0.1 T_R). A noisy run makes |error| + SE reject
+    a step point-wise; the trend through all three runs is flat, and the cheapest step passes."""
+    s = synthetic_summary("timestep_fraction", [0.1, 0.25, 0.5], [0.3400, 0.3452, 0.3390], se=0.004)
+    pts = knob_points(s, "timestep_fraction", "min")
+    assert all(p.trend.startswith("linear in dt") for p in pts)
+    # point-wise the 0.25 step is 0.0052 + 0.0057 off: out of a 0.01 tolerance; its trend is not
+    p25 = next(p for p in pts if p.setting == 0.25)
+    assert abs(p25.error) + p25.error_se > 0.01 and p25.bound < 0.01
+    best = recommend(cfg, {"timestep_fraction": pts}, tolerance=0.01)
+    assert best["settings"] == {"timestep_fraction": 0.5}
+
+
+def test_a_real_trend_is_kept_as_bias():
+    """mu* linear in 1/N (finite size): the fitted bias at N = 500 is the true one, 0.008."""
+    N = [250, 500, 1000, 2000, 4000]
+    mu = [0.340 + 4.0 / n - 4.0 / 4000 for n in N]  # 1/N trend, exact
+    pts = knob_points(synthetic_summary("particles", N, mu, se=0.001), "particles", "max")
+    p500 = next(p for p in pts if p.setting == 500)
+    assert p500.trend.startswith("linear in 1/N")
+    assert p500.bias == pytest.approx(0.008 - 0.001, abs=1e-9)
+    assert p500.bias_se > 0
+
+
+def test_a_form_that_does_not_fit_falls_back_to_point_wise():
+    """The rolling E knob bends (EPSD's k_r follows k_n): a straight line in E^(-2/3) misses the
+    runs by many SEs, so each setting keeps its own measured error."""
+    s = synthetic_summary("youngs_modulus_Pa", [2.5e7, 2.5e8, 2.5e9], [0.43, 0.482, 0.487], se=0.0005)
+    pts = knob_points(s, "youngs_modulus_Pa", "max")
+    assert all(p.trend == "point-wise" for p in pts)
+    assert pts[0].bound == pytest.approx(abs(pts[0].error) + pts[0].error_se)

@@ -275,6 +275,9 @@ def test_calibration_runs_its_loop_and_reports_the_pair(smoke_tree):
     assert ds.sizes["run"] >= 6  # the start's 4 and at least one batch
     assert_figure(cal / "figure7.png", (6.5, 4.5))
     assert_figure(cal / "map.png", (6.5, 4.5))
+    # the E report: mu_r at E = 2.5e7 from its three runs (or why there is none)
+    e_md = (cal / "E_dependence.md").read_text()
+    assert ("| 2.5e+07 |" in e_md) if ds.attrs["status"] == "ok" else ("no calibrated pair" in e_md)
     sweep = xr.open_dataset(smoke_tree / "results/smoke/sweep/sweep.nc")
     assert sweep["mu_star_zz_mean"].dims == ("mu", "mu_r") and sweep.sizes["mu"] == 2 and sweep.sizes["mu_r"] == 2
     assert (sweep["status"].values == "ok").all()

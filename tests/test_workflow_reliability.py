@@ -60,3 +60,11 @@ def test_a_corrupt_run_file_is_reported_with_the_fix_before_anything_runs(tmp_pa
     text = out.stdout + out.stderr
     assert "unreadable outputs" in text and str(run_nc.relative_to(root)) in text and "rm " in text
     assert run_nc.exists()  # reported, not deleted behind the user's back
+
+
+def test_config_overrides_on_the_command_line_are_honoured(tmp_path):
+    """--config key=value layers on top of the config files, as Snakemake documents: the profile
+    name moves the results tree, and the plan says so (a dry run, nothing written)."""
+    root = copy_workflow(tmp_path)
+    text = dry_run(root, "hss_runs", "--configfile", "config/smoke.yaml", "--config", "profile=cfgtest")
+    assert "results/cfgtest/hss/" in text and "results/smoke/" not in text

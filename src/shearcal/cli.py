@@ -86,6 +86,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-md", required=True)
     p.add_argument("--out-fig7", required=True)
     p.add_argument("runs", nargs="+")
+    p = sub.add_parser("calibration-numerics-check", help="the calibration's numerics against recommended.yaml")
+    _add_settings(p)
+    p.add_argument("--recommended", required=True)
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("calibration-e-design", help="the runs of the E report around the calibrated pair")
+    _add_settings(p)
+    p.add_argument("--calibration", required=True)
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("calibration-e-report", help="the calibrated mu_r at other Young's moduli")
+    _add_settings(p)
+    p.add_argument("--calibration", required=True)
+    p.add_argument("--design", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("runs", nargs="*")
     p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
     _add_settings(p)
     p.add_argument("--out", required=True, help="CSV to write")
@@ -139,6 +153,21 @@ def main(argv: list[str] | None = None) -> int:
             summaries = dict(item.split("=", 1) for item in args.summaries)
             print(run_convergence(_settings(args, ws.convergence_settings), summaries, args.out_yaml, args.out_csv,
                                   args.out_png, args.out_run_length))
+        elif args.command == "calibration-e-design":
+            from shearcal.calibration.stage import e_design
+
+            print(e_design(_settings(args, ws.calibration_settings_of), Path(args.calibration), Path(args.out)))
+        elif args.command == "calibration-e-report":
+            from shearcal.calibration.stage import e_report
+
+            print(e_report(_settings(args, ws.calibration_settings_of), Path(args.calibration), Path(args.design),
+                           [Path(r) for r in args.runs], Path(args.out)))
+        elif args.command == "calibration-numerics-check":
+            from shearcal.calibration.stage import numerics_check
+
+            differ = numerics_check(_settings(args, ws.calibration_settings_of), Path(args.recommended), Path(args.out))
+            for d in differ:
+                print(f"WARNING shearcal: calibration numerics differ from the newest recommendation: {d}", file=sys.stderr)
         elif args.command in ("calibration-iteration", "calibration", "sweep"):
             from shearcal.calibration import stage
 

@@ -63,6 +63,61 @@ rule sweep:
 
 
 rule calibrate:
-    """Stage target: the calibrated pair of the configured material."""
+    """Stage target: the calibrated pair of the configured material (and its E report)."""
     input:
         rules.calibration.output,
+        [f"{CAL}/E_dependence.md"] if CFG["calibration"]["report_E"] else [],
+
+
+rule calibration_numerics_check:
+    """The calibration's numerics beside the newest recommendation (a warning when they differ)."""
+    message:
+        "calibration: numerics against the newest recommendation"
+    input:
+        recommended=f"{RESULTS}/convergence/recommended.yaml",
+    output:
+        md=f"{CAL}/numerics_check.md",
+    log:
+        f"{LOGS}/calibration/numerics_check.log",
+    params:
+        settings=calibration_settings(),
+    shell:
+        "python -m shearcal calibration-numerics-check --settings {params.settings:q} "
+        "--recommended {input.recommended} --out {output.md} 2>&1 | tee {log}"
+
+
+checkpoint calibration_e_design:
+    """The E report's runs: three rolling frictions around the calibrated pair per other E."""
+    message:
+        "calibration: runs at other Young's moduli"
+    input:
+        nc=f"{CAL}/calibration.nc",
+    output:
+        yaml=f"{CAL}/E_design.yaml",
+    log:
+        f"{LOGS}/calibration/E_design.log",
+    params:
+        settings=calibration_settings(),
+    shell:
+        "python -m shearcal calibration-e-design --settings {params.settings:q} --calibration {input.nc} "
+        "--out {output.yaml} > {log} 2>&1"
+
+
+rule calibration_e_report:
+    """The calibrated mu_r at each of calibration.report_E: what softening the particles costs."""
+    message:
+        "calibration: mu_r against Young's modulus"
+    input:
+        nc=f"{CAL}/calibration.nc",
+        design=lambda w: checkpoints.calibration_e_design.get().output.yaml,
+        runs=lambda w: expand(f"{RESULTS}/hss/{{run}}/run.nc",
+                              run=sorted(set(proposals_of(checkpoints.calibration_e_design.get().output.yaml)))),
+    output:
+        md=f"{CAL}/E_dependence.md",
+    log:
+        f"{LOGS}/calibration/E_report.log",
+    params:
+        settings=calibration_settings(),
+    shell:
+        "python -m shearcal calibration-e-report --settings {params.settings:q} --calibration {input.nc} "
+        "--design {input.design} --out {output.md} {input.runs} > {log} 2>&1"

@@ -138,12 +138,21 @@ def calibrate(em: Emulator, meas: Measurements, lower, upper, numerics_mu_star_e
                    reason=(f"mu*_exp = {meas.mu_star:.3g} is not reachable in the swept range: at mu = {meas.mu:.3g} "
                            f"the emulated mu* spans {np.min(m):.3f} to {np.max(m):.3f} (mu_r {lower[1]:g} to {upper[1]:g})"))
         return out
+    root = crossing(mu_r_values, m, meas.mu_star)
+    if not math.isfinite(root):
+        # the band may reach, the emulated mean does not: an interval there would be the range's
+        # cut, not a calibration
+        side = "more" if meas.mu_star > m[-1] else "less"
+        out.update(status="unreachable",
+                   reason=(f"mu*_exp = {meas.mu_star:.3g} is not reachable in the swept range: at mu = {meas.mu:.3g} the "
+                           f"emulated mu* runs from {m[0]:.3f} (mu_r {lower[1]:g}) to {m[-1]:.3f} (mu_r {upper[1]:g}); it "
+                           f"needs {side} rolling resistance than the range holds (widen calibration.mu_r_range)"))
+        return out
     # posterior of mu_r at the sliding test's mu (experiment and emulator variance in the likelihood)
     var = meas.mu_star_pm**2 + s**2
     conditional = np.exp(-0.5 * (meas.mu_star - m) ** 2 / var) / np.sqrt(var)
     q = quantiles(mu_r_values, conditional)
     qm = quantiles(mu_r_values, post["marginal_mu_r"])
-    root = crossing(mu_r_values, m, meas.mu_star)
     slope = float(np.interp(root, mu_r_values, np.gradient(m, mu_r_values))) if math.isfinite(root) else float("nan")
     sim = simulation_spread(em, meas, mu_r_values, n_samples)
     # the sliding test's part: the valley's mu_r over mu's prior

@@ -19,10 +19,13 @@ OBSERVABLES = {
 }
 
 
-def calibration_run(config: dict, mu: float, mu_r: float) -> dict:
+def calibration_run(config: dict, mu: float, mu_r: float, youngs_modulus: float | None = None) -> dict:
     """The run of the calibration at (mu, mu_r): hss.defaults, the calibration's base (its
-    numerics, rolling law, pressure), then the pair."""
-    return merge_run(config, config["calibration"]["base"], {"sliding_friction": float(mu), "rolling_friction": float(mu_r)})
+    numerics, rolling law, pressure), then the pair (and another E, for the E report)."""
+    pair = {"sliding_friction": float(mu), "rolling_friction": float(mu_r)}
+    if youngs_modulus is not None:
+        pair["youngs_modulus_Pa"] = float(youngs_modulus)
+    return merge_run(config, config["calibration"]["base"], pair)
 
 
 def sweep_runs(config: dict) -> list[dict]:
@@ -42,8 +45,11 @@ def run_for_name(config: dict, name: str) -> dict | None:
         parsed = parse_hss_run_name(name)
     except ValueError:
         return None
-    run = calibration_run(config, parsed["sliding_friction"], parsed["rolling_friction"])
-    return run if hss_run_name(run) == name else None
+    for E in [None, *config["calibration"].get("report_E", [])]:
+        run = calibration_run(config, parsed["sliding_friction"], parsed["rolling_friction"], E)
+        if hss_run_name(run) == name:
+            return run
+    return None
 
 
 def observations(paths, observable: str) -> dict:

@@ -288,3 +288,105 @@ def run_sweep(settings: dict, runs: list[Path], out_nc: Path, out_md: Path, out_
     atomic.write_netcdf(ds, out_nc)
     atomic.write_text(out_md, "\n".join(lines) + "\n")
     return ds
+
+
+# settings of recommended.yaml that the calibration's numerics are checked against
+CHECKED_NUMERICS = ("particles", "inertial_number", "timestep_fraction", "strain")
+
+
+def numerics_check(settings: dict, recommended_yaml: Path, out_md: Path) -> list[str]:
+    """Compare the calibration's numerics with the newest measured recommendation: the
+    calibration never waits for the convergence studies, so ``all`` says when they differ
+    (Young's modulus is the material's, never traded: not compared)."""
+    cal = settings["calibration"]
+    rec = yaml.safe_load(Path(recommended_yaml).read_text())
+    run = calibration_run(settings, cal["mu_range"][0], cal["mu_r_range"][1])
+    lines, differ = [], []
+    for key in CHECKED_NUMERICS:
+        if key not in rec["settings"]:
+            continue
+        ours, theirs = run[key], rec["settings"][key]
+        same = math.isclose(float(ours), float(theirs), rel_tol=1e-6)
+        lines.append(f"| {key} | {ours:g} | {theirs:g} | {'same' if same else 'DIFFERENT'} |")
+        if not same:
+            differ.append(f"{key}: calibration {ours:g}, recommended {theirs:g}")
+    head = [f"# Calibration numerics against the newest recommendation ({settings['profile']} profile)", "",
+            f"calibration.base from: {cal['numerics_source'].strip()} (predicted |mu* error| <= "
+            f"{cal['numerics_predicted_mu_star_error']}); recommended.yaml predicts "
+            f"{rec.get('predicted_mu_star_error', float('nan')):.4f} at its settings.", "",
+            "| setting | calibration | recommended | |", "|---|---|---|---|"]
+    verdict = (["", "WARNING: the calibration runs on other numerics than the newest recommendation: "
+                + "; ".join(differ) + ". Copy the recommendation into calibration.base (with its source and "
+                "predicted error) if it should be used."] if differ else ["", "The calibration uses the recommended numerics."])
+    atomic.write_text(out_md, "\n".join(head + lines + verdict) + "\n")
+    return differ
+
+
+# the E report's runs around the calibrated mu_r at the sliding test's mu (mu_r offsets)
+E_REPORT_OFFSETS = (-0.05, 0.0, 0.05)
+
+
+def e_design(settings: dict, calibration_nc: Path, out_yaml: Path) -> dict:
+    """The E report's runs: for each of calibration.report_E, three rolling frictions around
+    the calibrated mu_r at the sliding test's mu (snapped like the design's proposals)."""
+    cal = settings["calibration"]
+    with xr.open_dataset(calibration_nc) as ds:
+        a = dict(ds.attrs)
+    record: dict = {"calibrated_E_Pa": calibration_run(settings, 0.2, 0.1)["youngs_modulus_Pa"], "proposals": []}
+    if a["status"] != "ok":
+        record["reason"] = f"no calibrated pair ({a['status']}: {a['status_reason']}): nothing to move"
+    else:
+        lower, upper = _bounds(cal)
+        for E in cal.get("report_E", []):
+            for off in E_REPORT_OFFSETS:
+                mu, mu_r = design.snap([a["experiment_mu"], a["mu_r_median"] + off], lower, upper)
+                run = calibration_run(settings, mu, mu_r, E)
+                record["proposals"].append({"E_Pa": float(E), "mu": float(mu), "mu_r": float(mu_r), "run": hss_run_name(run)})
+    atomic.write_text(out_yaml, yaml.safe_dump(_plain(record), sort_keys=False))
+    return record
+
+
+def e_report(settings: dict, calibration_nc: Path, design_yaml: Path, runs: list[Path], out_md: Path) -> list[dict]:
+    """mu_r at each other E: a weighted straight line of mu* against mu_r through that E's three
+    runs, solved for mu*_exp, with the line's SE (the experiment's +- as in the main result)."""
+    cal = settings["calibration"]
+    with xr.open_dataset(calibration_nc) as ds:
+        a = dict(ds.attrs)
+    plan = yaml.safe_load(Path(design_yaml).read_text())
+    by_run = {p["run"]: p for p in plan["proposals"]}
+    mean_key, sem_key, label = OBSERVABLES[cal["bulk_friction"]]
+    rows: dict[float, list] = {}
+    for path in runs:
+        with xr.open_dataset(path) as ds:
+            ra = dict(ds.attrs)
+        p = by_run[ra["run_name"]]
+        if ra["status"] == "ok":
+            rows.setdefault(p["E_Pa"], []).append((p["mu_r"], float(ra[mean_key]), float(ra[sem_key])))
+    out = []
+    lines = [f"# Calibrated mu_r against Young's modulus ({settings['profile']} profile)", ""]
+    if a["status"] != "ok":
+        lines.append(plan.get("reason", "no calibrated pair"))
+    else:
+        lines += [f"At the sliding test's mu = {a['experiment_mu']:.3f}, for mu*_exp = {a['experiment_mu_star']:g} ({label}):",
+                  "", "| E [Pa] | mu_r | SE (runs) | +- (experiment) | runs |", "|---|---|---|---|---|",
+                  f"| {plan['calibrated_E_Pa']:.3g} (calibrated) | {a['mu_r_median']:.3f} | "
+                  f"{a['budget_simulation_sd_mu_r']:.3f} | {a['budget_experiment_sd_mu_r']:.3f} | design |"]
+        for E in sorted(rows):
+            pts = np.array(rows[E])
+            if len(pts) < 2:
+                lines.append(f"| {E:.3g} | | | | {len(pts)} ok run(s): too few |")
+                continue
+            w = 1 / pts[:, 2] ** 2
+            A = np.column_stack([np.ones(len(pts)), pts[:, 0]])
+            cov = np.linalg.inv(A.T @ (A * w[:, None]))
+            c0, c1 = cov @ (A.T @ (w * pts[:, 1]))
+            mu_r = (a["experiment_mu_star"] - c0) / c1
+            grad = np.array([-1 / c1, -mu_r / c1])
+            se = float(np.sqrt(grad @ cov @ grad))
+            pm = a["experiment_mu_star_pm"] / abs(c1)
+            out.append({"E_Pa": E, "mu_r": float(mu_r), "se": se, "experiment_pm": float(pm), "runs": len(pts)})
+            lines.append(f"| {E:.3g} | {mu_r:.3f} | {se:.3f} | {pm:.3f} | {len(pts)} |")
+        lines += ["", "A calibrated mu_r belongs to the E it was calibrated at: EPSD's rolling stiffness follows the "
+                      "normal stiffness, so softer particles need another mu_r for the same bulk friction."]
+    atomic.write_text(out_md, "\n".join(lines) + "\n")
+    return out

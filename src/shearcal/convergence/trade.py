@@ -4,7 +4,14 @@ For each knob (a study that varies one setting), the error of a setting is its s
 the mu* of the study's most accurate setting (its reference), with the combined standard error.
 Knobs that change the contact law rather than the numerics (the rolling stiffness mapping) are
 measured and plotted but never traded: the recommendation keeps their reference setting.
-A combination of settings is predicted to be off by the sum over knobs of (|error| + SE) -
+Bias is separated from noise: each knob's mu* is fitted (weighted by each run's own SE) with
+the form its error takes near convergence - linear in I, in 1/N, in E^(-2/3) (the Hertz overlap
+at fixed P) and in the time step - and a setting's error is that trend's difference to the
+reference setting, with the fit's SE. A reference run is as noisy as any other, so a point-wise
+difference can put a noisy neighbour out of tolerance and push the choice to the dearest
+setting; the trend averages that noise out. Where the form does not fit (chi^2 p-value < 0.01)
+the point-wise difference |error| + SE is used, as it is for the window knob.
+A combination of settings is predicted to be off by the sum over knobs of (|bias| + SE) -
 conservative: errors are assumed to add, never to cancel. Its cost is computed, not guessed:
 atom-steps of the shear stage from :func:`shearcal.hss_setup.hss_setup` (N x strain / (gamma_dot dt)).
 ``recommend`` returns the cheapest combination whose predicted error is below the tolerance.
@@ -48,11 +55,54 @@ class KnobPoint:
     phi_error_se: float = math.nan
     C_error: float = math.nan
     C_error_se: float = math.nan
+    # the knob's fitted trend at this setting, relative to the reference (NaN: no trend fitted)
+    bias: float = math.nan
+    bias_se: float = math.nan
+    trend: str = "point-wise"
 
     @property
     def bound(self) -> float:
-        """Conservative size of the error: |error| + its standard error."""
+        """Conservative size of the error: |bias| + SE of the knob's trend, else |error| + SE."""
+        if math.isfinite(self.bias) and math.isfinite(self.bias_se):
+            return abs(self.bias) + self.bias_se
         return abs(self.error) + self.error_se
+
+
+# the coordinate in which each knob's mu* error is linear near convergence
+TREND_COORDINATES = {
+    "inertial_number": (lambda s: s, "I"),
+    "particles": (lambda s: 1.0 / s, "1/N"),
+    "youngs_modulus_Pa": (lambda s: s ** (-2.0 / 3.0), "E^(-2/3)"),
+    "timestep_fraction": (lambda s: s, "dt"),
+}
+TREND_P_VALUE = 0.01
+
+
+def fit_trend(knob: str, settings, mu, sem, reference: float) -> tuple[np.ndarray, np.ndarray, str] | None:
+    """Bias of each setting against ``reference`` from a weighted straight line in the knob's
+    coordinate, with its SE; None if the knob has no form, too few points, or the line does not
+    fit the runs within their SEs."""
+    from scipy import stats
+
+    if knob not in TREND_COORDINATES:
+        return None
+    f, name = TREND_COORDINATES[knob]
+    x, y, s = np.array([f(v) for v in settings]), np.asarray(mu, float), np.asarray(sem, float)
+    if len(x) < 3 or not np.all(np.isfinite(s)) or np.any(s <= 0):
+        return None
+    w = 1.0 / s**2
+    A = np.column_stack([np.ones_like(x), x])
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    a, b = cov @ (A.T @ (w * y))
+    chi2 = float(np.sum(w * (y - a - b * x) ** 2))
+    dof = len(x) - 2
+    p = float(stats.chi2.sf(chi2, dof))
+    if p < TREND_P_VALUE:
+        return None
+    dx = x - f(reference)
+    # scatter beyond the SEs (chi2/dof > 1) widens the slope's SE: the bound stays conservative
+    slope_se = math.sqrt(cov[1, 1] * max(1.0, chi2 / dof))
+    return b * dx, np.abs(dx) * slope_se, f"linear in {name} (chi2/dof {chi2 / dof:.2f}, p {p:.2f})"
 
 
 def knob_points(summary: xr.Dataset, knob: str, reference: str | float) -> list[KnobPoint]:
@@ -76,12 +126,14 @@ def knob_points(summary: xr.Dataset, knob: str, reference: str | float) -> list[
         m, e = ok[f"{var}_mean"].values, ok[f"{var}_sem"].values
         return float(m[i] - m[i_ref]), 0.0 if i == i_ref else float(math.hypot(e[i], e[i_ref]))
 
+    trend = fit_trend(knob, settings, ok["mu_star_mean"].values, ok["mu_star_sem"].values, ref)
     points = []
     for i, s in enumerate(settings):
         mu_err, mu_se = err("mu_star", i)
         phi = err("solid_fraction", i)
         coord = err("coordination", i)
-        points.append(KnobPoint(knob, s, mu_err, mu_se, float(cost[i]), i == i_ref, *phi, *coord))
+        fitted = (float(trend[0][i]), float(trend[1][i]), trend[2]) if trend else (math.nan, math.nan, "point-wise")
+        points.append(KnobPoint(knob, s, mu_err, mu_se, float(cost[i]), i == i_ref, *phi, *coord, *fitted))
     return sorted(points, key=lambda p: p.setting)
 
 
@@ -271,11 +323,11 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
     best["cheaper_than_paper_factor"] = best["paper_atom_steps"] / best["atom_steps"]
     best["method"] = __doc__.strip().splitlines()[0]
     atomic.write_csv(out_csv, [
-        [case, p.knob, p.setting, p.error, p.error_se, p.phi_error, p.phi_error_se, p.C_error, p.C_error_se,
-         p.atom_steps, p.is_reference]
+        [case, p.knob, p.setting, p.error, p.error_se, p.bias, p.bias_se, p.bound, p.trend, p.phi_error, p.phi_error_se,
+         p.C_error, p.C_error_se, p.atom_steps, p.is_reference]
         for case, case_knobs in [("base", knobs), *cases.items()] for pts in case_knobs.values() for p in pts
-    ], fieldnames=["case", "knob", "setting", "mu_star_error", "error_se", "phi_error", "phi_error_se", "C_error",
-                   "C_error_se", "atom_steps", "is_reference"])
+    ], fieldnames=["case", "knob", "setting", "mu_star_error", "error_se", "mu_star_bias", "bias_se", "bound", "trend",
+                   "phi_error", "phi_error_se", "C_error", "C_error_se", "atom_steps", "is_reference"])
     plot_trade(knobs, spec["tolerance_mu_star"], out_png, cases)
     atomic.write_text(out_yaml, yaml.safe_dump(best, sort_keys=False))
     return best

@@ -184,7 +184,9 @@ def _check_calibration(config: dict) -> None:
             raise ConfigError(f"config key 'calibration.{key}' = {cal[key]}: must be [lower, upper] with lower < upper")
     for mu in cal["mu_range"]:
         for mu_r in cal["mu_r_range"]:
-            _check_run(calibration_run(config, mu, mu_r), "calibration.base", config)
+            for E in [None, *cal["report_E"]]:
+                _check_run(calibration_run(config, mu, mu_r, E), "calibration.base" + (f" at report_E {E:g}" if E else ""),
+                           config)
     sweep = config.get("sweep") or {}
     for key, rng in (("mu", cal["mu_range"]), ("mu_r", cal["mu_r_range"])):
         outside = [v for v in sweep.get(key, []) if not rng[0] - 1e-12 <= v <= rng[1] + 1e-12]
