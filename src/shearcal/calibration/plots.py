@@ -15,26 +15,30 @@ from shearcal.core import atomic  # noqa: E402
 def plot_figure7(obs: dict, em, result: dict, meas, label: str, out_png, mu_r_levels=None, paper=None) -> None:
     """Fig. 7: runs (points, +- SE) and the emulator's curves (lines, +- 1 SD) against mu, one
     colour per mu_r; ``paper``: the paper's Table 7 EPSD (eta_r 0.3) values as open squares."""
-    mu = result["grid_mu"]
-    levels = sorted(set(np.round(obs["x"][:, 1], 4))) if mu_r_levels is None else mu_r_levels
-    if len(levels) > 8:
-        levels = levels[:: int(np.ceil(len(levels) / 8))]
+    mu, mur = result["grid_mu"], result["grid_mu_r"]
+    if mu_r_levels is None:  # the design's runs sit anywhere: regular levels, runs by the nearest
+        step = 0.05 if mur[-1] - mur[0] <= 0.4 else 0.1
+        mu_r_levels = list(np.round(np.arange(mur[0], mur[-1] + 1e-9, step), 4))
+    levels = list(mu_r_levels)
+    if len(levels) > 9:
+        levels = levels[:: int(np.ceil(len(levels) / 9))]
+    half = 0.25 * (levels[1] - levels[0]) if len(levels) > 1 else 1.0
     fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
     colors = plt.cm.viridis(np.linspace(0, 0.9, len(levels)))
     for level, color in zip(levels, colors):
         m, s = em.predict(np.column_stack([mu, np.full(len(mu), level)]))
         ax.plot(mu, m, color=color, lw=1, label=rf"$\mu_r$ = {level:g}")
         ax.fill_between(mu, m - s, m + s, color=color, alpha=0.15, lw=0)
-        here = np.isclose(obs["x"][:, 1], level)
+        here = np.abs(obs["x"][:, 1] - level) <= half
         ax.errorbar(obs["x"][here, 0], obs["y"][here], yerr=obs["se"][here], fmt="o", ms=4, color=color, capsize=2)
         if paper:
             pts = [(p["mu"], p["mu_star"]) for p in paper if abs(p["mu_r"] - level) < 1e-9]
             if pts:
                 ax.plot(*zip(*pts), "s", mfc="none", color=color, ms=6)
-    others = ~np.isin(np.round(obs["x"][:, 1], 4), np.round(levels, 4))
+    others = np.min(np.abs(obs["x"][:, 1][:, None] - np.array(levels)[None, :]), axis=1) > half
     if others.any():
         ax.errorbar(obs["x"][others, 0], obs["y"][others], yerr=obs["se"][others], fmt="x", color="0.4",
-                    capsize=2, label="runs at other mu_r")
+                    capsize=2, label=r"runs between the $\mu_r$ levels")
     ax.axhspan(meas.mu_star - meas.mu_star_pm, meas.mu_star + meas.mu_star_pm, color="tab:red", alpha=0.15, lw=0,
                label=rf"$\mu^*_{{exp}}$ = {meas.mu_star:g} $\pm$ {meas.mu_star_pm:g}")
     ax.axvline(meas.mu, color="tab:red", ls="--", lw=1, label=rf"sliding test $\mu$ = {meas.mu:.3g}")
