@@ -55,11 +55,12 @@ def run_for_name(config: dict, name: str) -> dict | None:
 def observations(paths, observable: str) -> dict:
     """(mu, mu_r), mu* and its SE of each run, and the runs left out (status not ok) with why."""
     mean_key, sem_key, _ = OBSERVABLES[observable]
-    x, y, se, names, costs, left_out = [], [], [], [], [], []
+    x, y, se, names, costs, left_out, tried = [], [], [], [], [], [], []
     for p in paths:
         with xr.open_dataset(p) as ds:
             attrs = dict(ds.attrs)
         run = json.loads(attrs["run_parameters"])
+        tried.append((run["sliding_friction"], run["rolling_friction"]))
         if attrs["status"] != "ok" or not np.isfinite(float(attrs.get(sem_key, np.nan))):
             left_out.append({"run": attrs["run_name"], "status": attrs["status"], "reason": attrs["status_reason"]})
             continue
@@ -69,7 +70,9 @@ def observations(paths, observable: str) -> dict:
         names.append(attrs["run_name"])
         costs.append(float(attrs.get("cpu_time_s", np.nan)))
     return {"x": np.array(x, float).reshape(-1, 2), "y": np.array(y), "se": np.array(se), "runs": names,
-            "cpu_time_s": np.array(costs), "left_out": left_out}
+            "cpu_time_s": np.array(costs), "left_out": left_out,
+            # every pair run, ok or not: a failed pair is not proposed again
+            "x_tried": np.array(tried, float).reshape(-1, 2)}
 
 
 def run_paths(results: Path, names) -> list[Path]:

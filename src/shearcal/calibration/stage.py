@@ -72,10 +72,13 @@ def run_iteration(settings: dict, iteration: int, runs: list[Path], out_yaml: Pa
         elif n_runs >= cal["max_runs"]:
             record.update(stop=True, reason=f"run budget reached ({n_runs} >= max_runs {cal['max_runs']}); "
                                             f"simulation SD of mu_r {sim:.4f}")
+        elif iteration >= cal["max_iterations"]:
+            record.update(stop=True, reason=f"iteration budget reached ({iteration} >= max_iterations "
+                                            f"{cal['max_iterations']}); simulation SD of mu_r {sim:.4f}")
         else:
             noise = float(np.median(obs["se"]) ** 2)
             batch = min(cal["batch"], cal["max_runs"] - n_runs)
-            points = design.propose(em, meas, obs["x"], lower, upper, batch, noise)
+            points = design.propose(em, meas, obs["x_tried"], lower, upper, batch, noise)
             record.update(stop=False, reason=f"simulation SD of mu_r {sim:.4f} > target {cal['target_sd_mu_r']}",
                           proposals=[_proposal(settings, p) for p in points])
     record.setdefault("proposals", [])
@@ -252,20 +255,25 @@ def run_sweep(settings: dict, runs: list[Path], out_nc: Path, out_md: Path, out_
     obs = observations(runs, cal["bulk_friction"])
     lines = [f"# (mu, mu_r) sweep ({settings['profile']} profile)", "",
              f"{len(runs)} runs ({int((status == 'ok').sum())} ok), {cpu / 3600:.3f} CPU-hours; numerics {ds.attrs['numerics']}.",
-             "", "| mu | mu_r | status | tau/P | SE | paper Table 7 EPSD 0.3 | ours - paper | tau/sigma_zz | SE | phi | C |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "", "| mu | mu_r | status | tau/P | SE | tau/sigma_zz | SE | paper Table 7 EPSD 0.3 | tau/P - paper "
+                 "| tau/sigma_zz - paper | phi | C |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for i, m in enumerate(mus):
         for j, r in enumerate(murs):
             f = lambda v: "" if not np.isfinite(v) else f"{v:.4f}"  # noqa: E731
-            diff = data["mu_star_P_mean"][i, j] - paper_grid[i, j]
+            d_p = data["mu_star_P_mean"][i, j] - paper_grid[i, j]
+            d_zz = data["mu_star_zz_mean"][i, j] - paper_grid[i, j]
             lines.append(f"| {m:g} | {r:g} | {status[i, j]} | {f(data['mu_star_P_mean'][i, j])} | {f(data['mu_star_P_sem'][i, j])} "
-                         f"| {f(paper_grid[i, j])} | {f(diff)} | {f(data['mu_star_zz_mean'][i, j])} | {f(data['mu_star_zz_sem'][i, j])} "
-                         f"| {f(data['phi_mean'][i, j])} | {f(data['C_mean'][i, j])} |")
+                         f"| {f(data['mu_star_zz_mean'][i, j])} | {f(data['mu_star_zz_sem'][i, j])} | {f(paper_grid[i, j])} "
+                         f"| {f(d_p)} | {f(d_zz)} | {f(data['phi_mean'][i, j])} | {f(data['C_mean'][i, j])} |")
     shared = np.isfinite(paper_grid) & np.isfinite(data["mu_star_P_mean"])
     if shared.any():
-        worst = np.max(np.abs(data["mu_star_P_mean"] - paper_grid)[shared])
-        ds.attrs["max_abs_difference_to_paper_table7"] = float(worst)
-        lines += ["", f"Largest |ours - paper| (tau/P) over the {int(shared.sum())} points the paper's Table 7 has: {worst:.4f}."]
+        lines.append("")
+        for key, name in (("mu_star_P", "tau/P"), ("mu_star_zz", "tau/sigma_zz")):
+            dev = (data[f"{key}_mean"] - paper_grid)[shared]
+            ds.attrs[f"max_abs_difference_to_paper_table7_{key}"] = float(np.max(np.abs(dev)))
+            lines.append(f"{name} against the paper's Table 7 over its {int(shared.sum())} points: largest |difference| "
+                         f"{np.max(np.abs(dev)):.4f}, mean {np.mean(dev):+.4f}.")
     if len(obs["y"]) >= 3:
         em, meas, result = fit_and_invert(settings, obs)
         if result["status"] == "ok":
@@ -276,8 +284,8 @@ def run_sweep(settings: dict, runs: list[Path], out_nc: Path, out_md: Path, out_
                           f"{result['budget']['simulation']:.4f}, at mu = {meas.mu:.3f}."]
         else:
             ds.attrs.update(grid_status=result["status"], grid_status_reason=result["reason"])
-        paper_pts = [{"mu": m, "mu_r": r, "mu_star": v} for (m, r), v in paper.items()] \
-            if cal["bulk_friction"] == "tau_over_P" else None
+        # the paper's Table 7 beside either observable: its values agree with tau/sigma_zz within 0.01
+        paper_pts = [{"mu": m, "mu_r": r, "mu_star": v} for (m, r), v in paper.items()]
         plots.plot_figure7(obs, em, result, meas, OBSERVABLES[cal["bulk_friction"]][2], out_fig7, murs, paper_pts)
     else:
         import matplotlib.pyplot as plt
