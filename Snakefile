@@ -73,4 +73,4 @@ rule all:
         [f"{RESULTS}/calibration/numerics_check.md"] if CFG["convergence"]["knobs"] else [],
         rules.sweep.output,
         # a figure of every run the calibration's design proposed
-        lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w)],
+        lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w) + e_report_runs(w)],

@@ -110,8 +110,7 @@ rule calibration_e_report:
     input:
         nc=f"{CAL}/calibration.nc",
         design=lambda w: checkpoints.calibration_e_design.get().output.yaml,
-        runs=lambda w: expand(f"{RESULTS}/hss/{{run}}/run.nc",
-                              run=sorted(set(proposals_of(checkpoints.calibration_e_design.get().output.yaml)))),
+        runs=e_report_runs,
     output:
         md=f"{CAL}/E_dependence.md",
     log:

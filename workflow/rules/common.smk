@@ -90,3 +90,11 @@ def final_iterations():
 def final_runs(wildcards):
     names = sorted({n for f in final_iterations() for n in proposals_of(f)})
     return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=names)
+
+
+def e_report_runs(wildcards):
+    """run.nc of the E report's runs (known once its design checkpoint has run)."""
+    if not CFG["calibration"]["report_E"]:
+        return []
+    names = proposals_of(checkpoints.calibration_e_design.get().output.yaml)
+    return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(set(names)))
