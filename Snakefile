@@ -8,10 +8,11 @@ import os
 import sys
 
 from shearcal.hss.render import HSS_STAGES
-from shearcal.calibration.runs import run_for_name as calibration_run_for_name, sweep_runs
-from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml,
+from shearcal.calibration.runs import run_for_name as calibration_run_for_name
+from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml, sweep_runs,
                                   recommended_settings, resolve_hss_run, study_run_names, uses_recommended)
-from shearcal.workflow_support import (as_json, benchmark_settings, calibration_settings_of, convergence_settings,
+from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
+                                       convergence_settings,
                                        hss_settings, load_workflow_config, study_settings, unreadable_outputs)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in

@@ -203,8 +203,8 @@ properties:
       The (mu, mu_r) grid (rule sweep, paper Fig. 7) on the calibration's base, so that its
       answer is the sequential design's reference; shares runs with the studies where they agree.
     properties:
-      mu: {type: array, items: {type: number, minimum: 0, maximum: 10}, description: "sliding frictions [1]"}
-      mu_r: {type: array, items: {type: number, minimum: 0, maximum: 1}, description: "rolling frictions [1]"}
+      mu: {type: array, items: {type: number, minimum: 0, maximum: 10}, default: [], description: "sliding frictions [1]"}
+      mu_r: {type: array, items: {type: number, minimum: 0, maximum: 1}, default: [], description: "rolling frictions [1]"}
 
   benchmark:
     type: object
@@ -398,7 +398,8 @@ $defs:
         allow numerics outside the range the convergence studies validated (time step above
         0.5 Rayleigh times, fewer than 250 particles: shearcal.core.config.unvalidated_numerics);
         such runs are marked numerics_validated = 0 in run.nc and every table. Not part of the
-        run's name or identity. Default: false (such a run is refused before any simulation).
+        run's name or identity. Default: false (such a run is refused before any simulation); no
+        schema default, since it would fill every override and undo a study base's true.
     seed:
       type: integer
       minimum: 1

@@ -158,3 +158,43 @@ def test_a_sweep_outside_the_calibration_range_is_refused():
     cfg["sweep"]["mu"] = [0.15, 0.9]
     with pytest.raises(ConfigError, match="sweep.mu"):
         validate_config(cfg)
+
+
+def _fake_run(path, mu, mu_r, status, mu_star=0.4, sem=0.004):
+    import json
+
+    import xarray as xr
+
+    attrs = {"run_name": f"r{mu}_{mu_r}", "status": status, "status_reason": "" if status == "ok" else "fix halt",
+             "run_parameters": json.dumps({"sliding_friction": mu, "rolling_friction": mu_r}), "cpu_time_s": 1.0}
+    if status == "ok":
+        attrs.update(steady_mu_star_zz_mean=mu_star, steady_mu_star_zz_sem=sem)
+    xr.Dataset(attrs=attrs).to_netcdf(path)
+    return path
+
+
+def test_an_unstable_run_is_left_out_and_never_proposed_again(tmp_path):
+    """A run that blew up is not a point of the emulator (its reason is kept), and the design
+    does not send the same pair again."""
+    from shearcal.calibration.runs import observations
+
+    x = grid_points(3, 3)
+    paths = [_fake_run(tmp_path / f"{i}.nc", a, b, "ok", float(surface([(a, b)])[0])) for i, (a, b) in enumerate(x)]
+    paths.append(_fake_run(tmp_path / "bad.nc", 0.23, 0.2, "unstable"))
+    obs = observations(paths, "tau_over_sigma_zz")
+    assert len(obs["y"]) == 9 and obs["left_out"] == [{"run": "r0.23_0.2", "status": "unstable", "reason": "fix halt"}]
+    assert (0.23, 0.2) in {tuple(p) for p in obs["x_tried"]}
+    em = fit_emulator(obs["x"], obs["y"], obs["se"], LOWER, UPPER)
+    new = design.propose(em, meas_for(0.2), obs["x_tried"], LOWER, UPPER, 4, SE**2)
+    assert (0.23, 0.2) not in {tuple(np.round(p, 6)) for p in new}
+
+
+def test_the_e_report_line_inverts_to_the_known_root():
+    from shearcal.calibration.stage import invert_line
+
+    x = np.array([0.15, 0.2, 0.25])
+    root, se, slope = invert_line(x, 0.3 + 0.6 * x, np.full(3, 0.002), 0.43)
+    assert root == pytest.approx((0.43 - 0.3) / 0.6) and slope == pytest.approx(0.6)
+    # the SE follows the runs' SEs: four times their noise, four times the SE
+    root4, se4, _ = invert_line(x, 0.3 + 0.6 * x, np.full(3, 0.008), 0.43)
+    assert se4 == pytest.approx(4 * se) and se > 0

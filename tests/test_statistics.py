@@ -45,3 +45,13 @@ def test_steady_window_respects_the_minimum_strain():
     strain = np.linspace(0, 5, 501)
     flat = np.full(501, 0.3)
     assert strain[st.steady_window_start(strain, flat, 1.0)] >= 1.0
+
+
+def test_weighted_line_matches_numpy_and_its_covariance():
+    x = np.array([0.0, 1.0, 2.0, 3.0])
+    y = np.array([1.0, 3.1, 4.9, 7.2])
+    sem = np.array([0.1, 0.2, 0.1, 0.3])
+    coef, cov, chi2 = st.weighted_line(x, y, sem)
+    ref, ref_cov = np.polyfit(x, y, 1, w=1 / sem, cov="unscaled")
+    assert np.allclose(coef[::-1], ref) and np.allclose(cov[::-1, ::-1], ref_cov)
+    assert chi2 == pytest.approx(np.sum(((y - coef[0] - coef[1] * x) / sem) ** 2))

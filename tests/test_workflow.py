@@ -15,7 +15,7 @@ from conftest import REPO
 
 pytestmark = pytest.mark.lammps
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
-WORKFLOW_FILES = ("Snakefile", "workflow", "config", "lammps_inputs")
+WORKFLOW_FILES = ("Snakefile", "workflow", "config", "lammps_inputs", "data")
 
 
 def copy_workflow(root):
@@ -262,22 +262,21 @@ def test_calibration_runs_its_loop_and_reports_the_pair(smoke_tree):
     iterations = sorted(cal.glob("iterations/*.yaml"))
     assert len(iterations) >= 3  # 0 (start), 1, 2 ...
     ds = xr.open_dataset(cal / "calibration.nc")
-    assert ds.attrs["status"] in ("ok", "unreachable")
-    if ds.attrs["status"] == "ok":
-        assert ds.attrs["mu_r_68_low"] <= ds.attrs["mu_r_median"] <= ds.attrs["mu_r_68_high"]
-        for source in ("experiment", "simulation", "numerics", "sliding_test"):
-            assert np.isfinite(ds.attrs[f"budget_{source}_sd_mu_r"])
-        assert "mu_r = " in (cal / "calibration.md").read_text()
-    else:
-        assert "not reachable" in ds.attrs["status_reason"]
-    for var in ds.data_vars.values():
-        assert "long_name" in var.attrs
+    # the smoke runs are deterministic (one rank, fixed seeds): mu*_exp = 0.46 is reached there
+    assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
+    assert ds.attrs["mu_r_68_low"] <= ds.attrs["mu_r_median"] <= ds.attrs["mu_r_68_high"]
+    for source in ("experiment", "simulation", "numerics", "sliding_test"):
+        assert np.isfinite(ds.attrs[f"budget_{source}_sd_mu_r"]) and ds.attrs[f"budget_{source}_sd_mu_r"] > 0
+    assert f"mu_r = {ds.attrs['mu_r_median']:.3f}" in (cal / "calibration.md").read_text()
+    for name, var in {**ds.data_vars, **ds.coords}.items():
+        assert "long_name" in var.attrs, name
+        assert "units" in var.attrs or var.dtype == object, name
     assert ds.sizes["run"] >= 6  # the start's 4 and at least one batch
     assert_figure(cal / "figure7.png", (6.5, 4.5))
     assert_figure(cal / "map.png", (6.5, 4.5))
     # the E report: mu_r at E = 2.5e7 from its three runs (or why there is none)
     e_md = (cal / "E_dependence.md").read_text()
-    assert ("| 2.5e+07 |" in e_md) if ds.attrs["status"] == "ok" else ("no calibrated pair" in e_md)
+    assert "| 2.5e+07 |" in e_md
     sweep = xr.open_dataset(smoke_tree / "results/smoke/sweep/sweep.nc")
     assert sweep["mu_star_zz_mean"].dims == ("mu", "mu_r") and sweep.sizes["mu"] == 2 and sweep.sizes["mu_r"] == 2
     assert (sweep["status"].values == "ok").all()
@@ -289,7 +288,9 @@ def test_a_users_own_material_goes_through_the_same_dag(smoke_tree):
                          timeout=900)
     assert out.returncode == 0, (out.stdout + out.stderr)[-3000:]
     ds = xr.open_dataset(smoke_tree / "results/synthetic_smoke/calibration/calibration.nc")
-    assert ds.attrs["experiment_material"] == "synthetic_smoke" and ds.attrs["experiment_mu_star"] == 0.40
+    measured = yaml.safe_load((REPO / "data/experimental/synthetic_smoke/shear_test.yaml").read_text())
+    assert ds.attrs["experiment_material"] == "synthetic_smoke"
+    assert ds.attrs["experiment_mu_star"] == measured["bulk_friction_mu_star"]  # its own data, not the beads'
     # its runs are its own (its particles): named apart from the glass beads' by their folder
     with xr.open_dataset(next((smoke_tree / "results/synthetic_smoke/hss").glob("*/run.nc"))) as run:
         assert yaml.safe_load(run.attrs["config"])["material"]["diameter_m"] == 1.0e-3

@@ -15,12 +15,12 @@ import os
 
 from shearcal.core.atomic import netcdf_is_readable
 from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
+from shearcal.core.runner import PROGRESS_ENV
 
 # runner keys that change a run's LAMMPS input or its status (its rerun trigger); the others
 # (ranks, progress cadence) change neither the physics nor the verdict
 RUNNER_PHYSICS = ("pressure_settle_tolerance", "max_kinetic_to_elastic", "max_kinetic_to_contact_energy",
                   "max_overlap_fraction")
-PROGRESS_ENV = "SHEARCAL_PROGRESS_EVERY_S"
 
 
 def load_workflow_config(workflow) -> dict:
@@ -69,6 +69,13 @@ def benchmark_settings(config: dict) -> dict:
     # a whole (small) config: the benchmark validates its shortened run like any other
     return {**_common(config), "profile": config["profile"], "runner": {**_common(config)["runner"], "mpi_ranks": 1},
             "hss": {"defaults": config["hss"]["defaults"], "runs": [{}]}, "benchmark": config["benchmark"]}
+
+
+def calibration_data_files(config: dict) -> list[str]:
+    """The measurement files the calibration's jobs read: declared inputs, so that editing a
+    measurement reruns what was computed from it."""
+    cal = config.get("calibration") or {}
+    return sorted(s["file"] for s in (cal.get("experiment", {}), cal.get("sliding", {})) if "file" in s)
 
 
 def as_json(settings: dict) -> str:

@@ -10,6 +10,7 @@ checkpoint calibration_iteration:
         "calibration: design iteration {wildcards.k}"
     input:
         runs=iteration_runs,
+        data=calibration_data_files(CFG),
     output:
         yaml=f"{CAL}/iterations/{{k}}.yaml",
     log:
@@ -28,6 +29,7 @@ rule calibration:
     input:
         iterations=lambda w: final_iterations(),
         runs=final_runs,
+        data=calibration_data_files(CFG),
     output:
         nc=f"{CAL}/calibration.nc",
         md=f"{CAL}/calibration.md",
@@ -49,6 +51,8 @@ rule sweep:
         "sweep: the (mu, mu_r) grid"
     input:
         runs=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted({hss_run_name(r) for r in sweep_runs(CFG)})),
+        data=calibration_data_files(CFG),
+        paper="data/reference/angus2020_tables.yaml",
     output:
         nc=f"{RESULTS}/sweep/sweep.nc",
         md=f"{RESULTS}/sweep/sweep.md",
@@ -92,6 +96,7 @@ checkpoint calibration_e_design:
         "calibration: runs at other Young's moduli"
     input:
         nc=f"{CAL}/calibration.nc",
+        data=calibration_data_files(CFG),
     output:
         yaml=f"{CAL}/E_design.yaml",
     log:
@@ -111,6 +116,7 @@ rule calibration_e_report:
         nc=f"{CAL}/calibration.nc",
         design=lambda w: checkpoints.calibration_e_design.get().output.yaml,
         runs=e_report_runs,
+        data=calibration_data_files(CFG),
     output:
         md=f"{CAL}/E_dependence.md",
     log:

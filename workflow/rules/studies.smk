@@ -10,6 +10,7 @@ rule study:
         runs=study_runs,
         # the settings its runs were chosen from (read by the input function, declared here)
         recommended=study_recommended,
+        paper="data/reference/angus2020_tables.yaml",
     output:
         nc=f"{RESULTS}/studies/{{study}}/summary.nc",
         csv=f"{RESULTS}/studies/{{study}}/table.csv",

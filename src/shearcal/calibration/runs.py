@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from shearcal.core.config import hss_run_name, merge_run
+from shearcal.core.config import calibration_run, hss_run_name
 
 # the observable whose definition matches the shear cell's (eqs 1-2: torque-derived shear
 # stress over the normal stress on the shear plane, normal to z in HSS), and the other one
@@ -17,22 +17,6 @@ OBSERVABLES = {
     "tau_over_sigma_zz": ("steady_mu_star_zz_mean", "steady_mu_star_zz_sem", "tau_xz / sigma_zz"),
     "tau_over_P": ("steady_mu_star_mean", "steady_mu_star_sem", "tau_xz / P (eq 28)"),
 }
-
-
-def calibration_run(config: dict, mu: float, mu_r: float, youngs_modulus: float | None = None) -> dict:
-    """The run of the calibration at (mu, mu_r): hss.defaults, the calibration's base (its
-    numerics, rolling law, pressure), then the pair (and another E, for the E report)."""
-    pair = {"sliding_friction": float(mu), "rolling_friction": float(mu_r)}
-    if youngs_modulus is not None:
-        pair["youngs_modulus_Pa"] = float(youngs_modulus)
-    return merge_run(config, config["calibration"]["base"], pair)
-
-
-def sweep_runs(config: dict) -> list[dict]:
-    """The sweep's grid on the calibration's base (the same numerics, so the grid's answer and
-    the sequential design's can be compared run for run)."""
-    sweep = config.get("sweep") or {}
-    return [calibration_run(config, mu, mu_r) for mu in sweep.get("mu", []) for mu_r in sweep.get("mu_r", [])]
 
 
 def run_for_name(config: dict, name: str) -> dict | None:

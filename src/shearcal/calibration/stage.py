@@ -16,9 +16,10 @@ from shearcal.calibration import design, plots
 from shearcal.calibration.emulator import fit_emulator, leave_one_out
 from shearcal.calibration.experiment import read_measurements
 from shearcal.calibration.inversion import calibrate
-from shearcal.calibration.runs import OBSERVABLES, calibration_run, observations
+from shearcal.calibration.runs import OBSERVABLES, observations
 from shearcal.core import atomic
-from shearcal.core.config import hss_run_name
+from shearcal.core.config import calibration_run, hss_run_name, merge_run
+from shearcal.core.statistics import weighted_line
 from shearcal.core.provenance import provenance_attrs
 
 
@@ -122,7 +123,7 @@ def calibration_dataset(settings: dict, obs: dict, em, meas, result: dict, loo: 
         coords={
             "mu": ("mu", result["grid_mu"], {"units": "1", "long_name": "sliding friction mu"}),
             "mu_r": ("mu_r", result["grid_mu_r"], {"units": "1", "long_name": "rolling friction mu_r"}),
-            "run": ("run", np.array(obs["runs"], dtype=object)),
+            "run": ("run", np.array(obs["runs"], dtype=object), {"long_name": "HSS run name (its physics)"}),
         },
     )
     attrs = {"title": f"shearcal calibration of {meas.material}", "observable": cal["bulk_friction"],
@@ -308,7 +309,7 @@ def numerics_check(settings: dict, recommended_yaml: Path, out_md: Path) -> list
     (Young's modulus is the material's, never traded: not compared)."""
     cal = settings["calibration"]
     rec = yaml.safe_load(Path(recommended_yaml).read_text())
-    run = calibration_run(settings, cal["mu_range"][0], cal["mu_r_range"][1])
+    run = merge_run(settings, cal["base"])  # the numerics do not depend on the pair
     lines, differ = [], []
     for key in CHECKED_NUMERICS:
         if key not in rec["settings"]:
@@ -340,7 +341,7 @@ def e_design(settings: dict, calibration_nc: Path, out_yaml: Path) -> dict:
     cal = settings["calibration"]
     with xr.open_dataset(calibration_nc) as ds:
         a = dict(ds.attrs)
-    record: dict = {"calibrated_E_Pa": calibration_run(settings, 0.2, 0.1)["youngs_modulus_Pa"], "proposals": []}
+    record: dict = {"calibrated_E_Pa": merge_run(settings, cal["base"])["youngs_modulus_Pa"], "proposals": []}
     if a["status"] != "ok":
         record["reason"] = f"no calibrated pair ({a['status']}: {a['status_reason']}): nothing to move"
     else:
@@ -352,6 +353,15 @@ def e_design(settings: dict, calibration_nc: Path, out_yaml: Path) -> dict:
                 record["proposals"].append({"E_Pa": float(E), "mu": float(mu), "mu_r": float(mu_r), "run": hss_run_name(run)})
     atomic.write_text(out_yaml, yaml.safe_dump(_plain(record), sort_keys=False))
     return record
+
+
+def invert_line(x, y, sem, target: float) -> tuple[float, float, float]:
+    """Where the weighted line through (x, y +- sem) reaches ``target``, its SE (propagated
+    from the line's covariance) and the line's slope."""
+    (c0, c1), cov, _ = weighted_line(x, y, sem)
+    root = (target - c0) / c1
+    grad = np.array([-1 / c1, -root / c1])
+    return float(root), float(np.sqrt(grad @ cov @ grad)), float(c1)
 
 
 def e_report(settings: dict, calibration_nc: Path, design_yaml: Path, runs: list[Path], out_md: Path) -> list[dict]:
@@ -384,14 +394,8 @@ def e_report(settings: dict, calibration_nc: Path, design_yaml: Path, runs: list
             if len(pts) < 2:
                 lines.append(f"| {E:.3g} | | | | {len(pts)} ok run(s): too few |")
                 continue
-            w = 1 / pts[:, 2] ** 2
-            A = np.column_stack([np.ones(len(pts)), pts[:, 0]])
-            cov = np.linalg.inv(A.T @ (A * w[:, None]))
-            c0, c1 = cov @ (A.T @ (w * pts[:, 1]))
-            mu_r = (a["experiment_mu_star"] - c0) / c1
-            grad = np.array([-1 / c1, -mu_r / c1])
-            se = float(np.sqrt(grad @ cov @ grad))
-            pm = a["experiment_mu_star_pm"] / abs(c1)
+            mu_r, se, slope = invert_line(pts[:, 0], pts[:, 1], pts[:, 2], a["experiment_mu_star"])
+            pm = a["experiment_mu_star_pm"] / abs(slope)
             out.append({"E_Pa": E, "mu_r": float(mu_r), "se": se, "experiment_pm": float(pm), "runs": len(pts)})
             lines.append(f"| {E:.3g} | {mu_r:.3f} | {se:.3f} | {pm:.3f} | {len(pts)} |")
         lines += ["", "A calibrated mu_r belongs to the E it was calibrated at: EPSD's rolling stiffness follows the "

@@ -28,6 +28,7 @@ import xarray as xr
 
 from shearcal.core import atomic
 from shearcal.core.config import merge_run
+from shearcal.core.statistics import weighted_line
 from shearcal.hss.setup import hss_setup
 
 # study summary variable holding each knob's setting
@@ -90,11 +91,7 @@ def fit_trend(knob: str, settings, mu, sem, reference: float) -> tuple[np.ndarra
     x, y, s = np.array([f(v) for v in settings]), np.asarray(mu, float), np.asarray(sem, float)
     if len(x) < 3 or not np.all(np.isfinite(s)) or np.any(s <= 0):
         return None
-    w = 1.0 / s**2
-    A = np.column_stack([np.ones_like(x), x])
-    cov = np.linalg.inv(A.T @ (A * w[:, None]))
-    a, b = cov @ (A.T @ (w * y))
-    chi2 = float(np.sum(w * (y - a - b * x) ** 2))
+    (_, b), cov, chi2 = weighted_line(x, y, s)
     dof = len(x) - 2
     p = float(stats.chi2.sf(chi2, dof))
     if p < TREND_P_VALUE:

@@ -173,8 +173,8 @@ def validate_config(config: dict) -> dict:
 
 def _check_calibration(config: dict) -> None:
     """The measurements readable and sane, the ranges ordered, the runs valid: all before any run."""
+    # the measurement files are read by the calibration stage's module (it builds on this one)
     from shearcal.calibration.experiment import read_measurements
-    from shearcal.calibration.runs import calibration_run
 
     cal = config["calibration"]
     read_measurements(cal)
@@ -383,6 +383,23 @@ def study_runs(config: dict, study: str, recommended: dict | None = None) -> lis
     return [merge_run(config, first, spec.get("base", {}), *c) for c in combos]
 
 
+def calibration_run(config: dict, mu: float, mu_r: float, youngs_modulus: float | None = None) -> dict:
+    """The run of the calibration at (mu, mu_r): hss.defaults, the calibration's base (its
+    numerics, rolling law, pressure), then the pair (and another E, for the E report)."""
+    pair = {"sliding_friction": float(mu), "rolling_friction": float(mu_r)}
+    if youngs_modulus is not None:
+        pair["youngs_modulus_Pa"] = float(youngs_modulus)
+    return merge_run(config, config["calibration"]["base"], pair)
+
+
+def sweep_runs(config: dict) -> list[dict]:
+    """The sweep's grid on the calibration's base (the same numerics, so the grid's answer and
+    the sequential design's can be compared run for run)."""
+    sweep = config.get("sweep") or {}
+    return [calibration_run(config, mu, mu_r) for mu in sweep.get("mu", []) for mu_r in sweep.get("mu_r", [])]
+
+
+
 # ---------------------------------------------------------------------------------------------
 # Run names: results/<profile>/hss/<name>/run.nc, e.g.
 #   plugin-epsd_mu0.25_mur0.2_eta0.3_E2.5e8_N4000_I1e-3
@@ -450,8 +467,6 @@ def hss_runs_by_name(config: dict, recommended: dict | None = None) -> dict[str,
             continue
         sources += [(f"studies.{study}", r) for r in study_runs(config, study, recommended)]
     if config.get("calibration"):
-        from shearcal.calibration.runs import sweep_runs  # calibration.runs builds on this module
-
         sources += [("sweep", r) for r in sweep_runs(config)]
     for where, run in sources:
         name = hss_run_name(run)

@@ -52,13 +52,12 @@ class LammpsResult:
 
 
 DEFAULT_PROGRESS_EVERY_S = 30.0
+# runner.progress_every_s travels in the environment: display, not physics, it must rerun nothing
+PROGRESS_ENV = "SHEARCAL_PROGRESS_EVERY_S"
 
 
 def progress_every_s() -> float:
-    """Seconds between progress lines: runner.progress_every_s, which the workflow passes in the
-    environment (display, not physics: it must not rerun anything)."""
-    from shearcal.workflow_support import PROGRESS_ENV
-
+    """Seconds between progress lines (runner.progress_every_s, from the environment)."""
     try:
         return float(os.environ.get(PROGRESS_ENV, DEFAULT_PROGRESS_EVERY_S))
     except ValueError:

@@ -76,3 +76,14 @@ def steady_window_start(strain: np.ndarray, series: np.ndarray, steady_strain_mi
         return len(strain)
     first = int(candidates[0])
     return first + mser_truncation(np.asarray(series)[first:])
+
+
+def weighted_line(x, y, sem) -> tuple[np.ndarray, np.ndarray, float]:
+    """Least-squares line y = c0 + c1 x weighted by 1/sem^2: coefficients, their covariance
+    (from the stated SEs alone) and chi^2."""
+    x, y, sem = (np.asarray(v, float) for v in (x, y, sem))
+    w = 1.0 / sem**2
+    A = np.column_stack([np.ones_like(x), x])
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    coef = cov @ (A.T @ (w * y))
+    return coef, cov, float(np.sum(w * (y - A @ coef) ** 2))
