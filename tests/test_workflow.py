@@ -270,7 +270,7 @@ def test_calibration_runs_its_loop_and_reports_the_pair(smoke_tree):
     assert f"mu_r = {ds.attrs['mu_r_median']:.3f}" in (cal / "calibration.md").read_text()
     for name, var in {**ds.data_vars, **ds.coords}.items():
         assert "long_name" in var.attrs, name
-        assert "units" in var.attrs or var.dtype == object, name
+        assert "units" in var.attrs or var.dtype.kind in "OSU", name  # names and statuses carry no unit
     assert ds.sizes["run"] >= 6  # the start's 4 and at least one batch
     assert_figure(cal / "figure7.png", (6.5, 4.5))
     assert_figure(cal / "map.png", (6.5, 4.5))
