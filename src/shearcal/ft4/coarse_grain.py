@@ -126,7 +126,14 @@ class CylindricalGrid:
 
     @property
     def rho(self) -> np.ndarray:
-        return 0.5 * (self.rho_edges[1:] + self.rho_edges[:-1])
+        """Radius of each ring's cells [m]: the radial component of a sector's centroid,
+        2/3 (r_o^3 - r_i^3)/(r_o^2 - r_i^2) sin(dtheta/2)/(dtheta/2). The cell-integrated kernel
+        averages a linear field to its value at the cell's centroid, so this is where e.g. a
+        rigid rotation's U_theta = Omega rho holds; the midpoint would read the axis ring
+        (3 sectors) 10 % fast."""
+        r_i, r_o = self.rho_edges[:-1], self.rho_edges[1:]
+        half = math.pi / self.theta_cells
+        return 2.0 / 3.0 * (r_o**3 - r_i**3) / (r_o**2 - r_i**2) * np.sin(half) / half
 
     @property
     def z(self) -> np.ndarray:
@@ -335,7 +342,7 @@ def cylindrical_dataset(grid: CylindricalGrid, fields: CellFields, average_theta
     variables = {k: (dims + extra.get(v.ndim - len(dims), ()), v, {"units": _VARIABLES[k][0], "long_name": _VARIABLES[k][1]})
                  for k, v in shaped.items()}
     coords |= {
-        "rho": ("rho", grid.rho, {"units": "m", "long_name": "radial coordinate of the cell centre"}),
+        "rho": ("rho", grid.rho, {"units": "m", "long_name": "radius of the cells (radial component of their centroid)"}),
         "z": ("z", grid.z, {"units": "m", "long_name": "height of the cell centre"}),
         "component": ("component", CYLINDRICAL, {"units": "1", "long_name": "cylindrical component"}),
         "row": ("row", CYLINDRICAL, {"units": "1", "long_name": "stress row: branch (plane-normal) direction"}),
@@ -407,7 +414,7 @@ def radial_profiles(ds: xr.Dataset, z_band: tuple[float, float], angular_velocit
                                              "<U_theta>/(Omega R_c) (Fig. 12b)"),
             "corotation_fraction": var(u_theta / (angular_velocity * m["rho"]), "1", "<U_theta>/(Omega rho)"),
         },
-        coords={"rho": ("rho", m["rho"].values, {"units": "m", "long_name": "radial coordinate of the cell centre"})},
+        coords={"rho": ("rho", m["rho"].values, {"units": "m", "long_name": "radius of the cells (radial component of their centroid)"})},
     )
     if cup_radius is not None:
         out = out.assign_coords(rho_star=("rho", m["rho"].values / cup_radius, {"units": "1", "long_name": "rho* = rho/R_e"}))
