@@ -156,7 +156,7 @@ def test_mass_momentum_and_stress_are_conserved_over_cells(grid):
     pts = lattice(grid.rho_edges[-1] + 2 * A, grid.z_edges[-1] + 2 * A, jitter=0.1 * A)
     vel = rng.normal(0, 0.01, pts.shape)
     snap = snapshot(pts, vel, lambda mid: rng.normal(0, 1000, (len(mid), 3, 3)))
-    f = cg.coarse_grain_snapshot(grid, snap)
+    f = cg.coarse_grain_snapshot(grid, snap, branch_points=3)
     volume = grid.node_volume
     assert volume.sum() == pytest.approx(math.pi * grid.rho_edges[-1] ** 2 * grid.z_edges[-1])
     inside = grid.inside(pts)

@@ -15,8 +15,11 @@ Angus et al. (2020), "eq N" below is that paper:
   of a top-hat cube of that size, i.e. the resolution of the paper's cubic cells.
 - eq 25: contact (virial) stress sigma = (1/V) sum_contacts r_ij (x) f_ij, r_ij from centre j to
   centre i, f_ij the force on i from j, compression positive (the paper's and LAMMPS's sign).
-  Each contact is spread along its branch vector (``branch_points`` quadrature points) as in
-  Goldhirsch's coarse-graining. The kinetic stress sum_i w m (v - U)(x)(v - U) / V, U the local
+  Each contact sits at its branch midpoint (the contact point of equal spheres), or is spread
+  along its branch vector over ``branch_points`` points as in Goldhirsch's coarse-graining; with
+  branches of ~1 d_p against cells of 3.2 d_p one point suffices, and each point costs as much
+  as a particle (200k particles and 600k contacts: ~12 s per snapshot on one core; restrict the
+  grid to the shear zone, points outside it are dropped before any search). The kinetic stress sum_i w m (v - U)(x)(v - U) / V, U the local
   mean velocity of the snapshot, is added (the paper neglects it; it is stored separately).
   Tensor index order: ``row`` is the branch (plane-normal) direction, ``column`` the force
   direction, so sigma[z, theta] = (1/V) sum r_z f_theta is the traction on horizontal planes,
@@ -48,6 +51,7 @@ from typing import Literal
 
 import numpy as np
 import xarray as xr
+from scipy.sparse import coo_array
 from scipy.spatial import cKDTree
 from scipy.special import erf
 
@@ -65,8 +69,9 @@ _GAUSS_KEPT = erf(3.0 / math.sqrt(2.0)) - math.sqrt(2.0 / math.pi) * 3.0 * math.
 def lucy_kernel(distance: np.ndarray, width: float) -> np.ndarray:
     """Lucy's kernel in 3-D, W = 105/(16 pi c^3) (1 + 3q)(1 - q)^3 for q = r/c < 1 [1/m^3];
     ``width`` c [m] is the cutoff; int W dV = 1."""
-    q = np.asarray(distance, dtype=float) / width
-    return np.where(q < 1.0, 105.0 / (16.0 * math.pi * width**3) * (1.0 + 3.0 * q) * (1.0 - q) ** 3, 0.0)
+    q = np.minimum(np.asarray(distance, dtype=float) / width, 1.0)
+    one_minus = 1.0 - q
+    return 105.0 / (16.0 * math.pi * width**3) * (1.0 + 3.0 * q) * one_minus * one_minus * one_minus
 
 
 def gaussian_kernel(distance: np.ndarray, width: float) -> np.ndarray:
@@ -202,36 +207,35 @@ class CylindricalGrid:
         return (rho <= self.rho_edges[-1]) & (points[:, 2] >= self.z_edges[0]) & (points[:, 2] <= self.z_edges[-1])
 
     def weights(self, points: np.ndarray, kernel: Kernel, width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sparse weights w_i^J of eq 35: (point index, cell index, weight), a partition of unity
-        over cells for every point inside the grid, none for points outside.
-
-        w_i^J ~ int_{cell J} W(x - x_i) dV by the sub-cell quadrature, normalised over J."""
+        """Sparse weights w_i^J of eq 35 as (point index, cell index, weight), a partition of
+        unity over cells for every point inside the grid, none for points outside. One entry per
+        sub-cell: a (point, cell) pair repeats, its weight is the sum, w_i^J ~ int_J W(x - x_i) dV
+        by the sub-cell quadrature, normalised over J."""
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         kept = np.nonzero(self.inside(points))[0]
         if len(kept) == 0:
             return np.zeros(0, int), np.zeros(0, int), np.zeros(0)
         sub_points, sub_volume, parent, tree = self._quadrature
         pairs = tree.sparse_distance_matrix(cKDTree(points[kept]), KERNEL_CUTOFF[kernel] * width, output_type="ndarray")
-        point, cell = pairs["j"], parent[pairs["i"]]
+        point = pairs["j"]
         w = KERNELS[kernel](pairs["v"], width) * sub_volume[pairs["i"]]
         norm = np.bincount(point, weights=w, minlength=len(kept))
         if np.any(norm <= 0.0):
             raise ValueError(f"kernel width {width} m reaches no quadrature point for some points: widen it")
-        # merge the sub-cell pairs of one (point, cell)
-        key, inverse = np.unique(point * self.size + cell, return_inverse=True)
-        merged = np.bincount(inverse, weights=w / norm[point])
-        return kept[key // self.size], key % self.size, merged
+        return kept[point], parent[pairs["i"]], w / norm[point]
 
     def accumulate(self, points: np.ndarray, values: np.ndarray, kernel: Kernel, width: float,
                    chunk: int = 100_000) -> np.ndarray:
         """sum_i w_i^J value_i for every cell J, values (points, ...) -> (cells, ...); points in
         chunks of ``chunk`` to bound the memory of the pair list."""
-        values = np.asarray(values, dtype=float)
-        out = np.zeros((self.size,) + values.shape[1:])
+        points, values = np.asarray(points, dtype=float), np.asarray(values, dtype=float)
+        flat = values.reshape(len(values), int(np.prod(values.shape[1:])))
+        out = np.zeros((self.size, flat.shape[1]))
         for start in range(0, len(points), chunk):
+            part = flat[start:start + chunk]
             point, cell, w = self.weights(points[start:start + chunk], kernel, width)
-            out += _scatter(self.size, cell, w, values[start:start + chunk][point])
-        return out
+            out += coo_array((w, (cell, point)), shape=(self.size, len(part))) @ part  # repeats add up
+        return out.reshape((self.size,) + values.shape[1:])
 
 
 @dataclass(frozen=True)
@@ -270,7 +274,7 @@ def _scatter(n_cells: int, cell: np.ndarray, weight: np.ndarray, values: np.ndar
 
 
 def coarse_grain_snapshot(grid: CylindricalGrid, snapshot: Snapshot, kernel: Kernel = "lucy",
-                          kernel_width: float | None = None, branch_points: int = 3) -> CellFields:
+                          kernel_width: float | None = None, branch_points: int = 1) -> CellFields:
     """Eq 35 (and eq 25 per cell) for one snapshot; ``kernel_width`` [m] (Lucy: cutoff;
     Gaussian: standard deviation) defaults to the radial cell size. See the module doc."""
     width = float(np.diff(grid.rho_edges)[0]) if kernel_width is None else kernel_width
@@ -352,7 +356,7 @@ def cylindrical_dataset(grid: CylindricalGrid, fields: CellFields, average_theta
 
 
 def coarse_grain(grid: CylindricalGrid, snapshots: Iterable[Snapshot], kernel: Kernel = "lucy",
-                 kernel_width: float | None = None, branch_points: int = 3, average_theta: bool = True) -> xr.Dataset:
+                 kernel_width: float | None = None, branch_points: int = 1, average_theta: bool = True) -> xr.Dataset:
     """Coarse-grained cylindrical fields of every snapshot, stacked on ``time``."""
     frames = [cylindrical_dataset(grid, coarse_grain_snapshot(grid, s, kernel, kernel_width, branch_points), average_theta)
               .expand_dims(time=[float(s.time)]) for s in snapshots]
