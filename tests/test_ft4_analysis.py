@@ -259,12 +259,20 @@ def test_radial_average_weightings():
 OMEGA, BLADE_BOTTOM, H_GAMMA = tm.angular_velocity_from_rpm(3.0), 0.020, 10 * D_P
 
 
-def velocity_field(profile, noise: float = 0.0, seed: int = 0) -> xr.DataArray:
-    """U_theta(rho, z) = Omega rho profile(depth below the blades) (+ noise in units of Omega R_c)."""
+def velocity_field(profile, noise: float = 0.0, seed: int = 0, dz: float = 0.8e-3, z0: float = 0.4e-3) -> xr.DataArray:
+    """U_theta(rho, z) = Omega rho profile(depth below the blades), the material between the
+    blades (depth < 0) co-rotating, smoothed in z as a Lucy kernel of 3.2 d_p would, sampled on
+    cells of height dz (+ noise in units of Omega R_c per cell)."""
     rho = np.arange(0.5, 25, 1.6) * 1e-3
-    z = np.arange(0.4e-3, BLADE_BOTTOM, 0.8e-3)
-    depth = BLADE_BOTTOM - z
-    u = OMEGA * rho[:, None] * profile(depth)[None, :] * np.where(rho > 0.023, 0.8, 1.0)[:, None]  # wall drag
+    fine = np.arange(0.0, BLADE_BOTTOM + 4e-3, 0.05e-3)
+    depth = BLADE_BOTTOM - fine
+    shape = np.where(depth < 0, 1.0, profile(np.maximum(depth, 0.0)))
+    c = 3.2 * D_P
+    q = np.abs(np.arange(-c, c + 1e-9, 0.05e-3)) / c
+    window = (1 + 3 * q) * (1 - q) ** 3 * (1 - q)  # ~ Lucy projected on z
+    smooth = np.convolve(np.pad(shape, len(q) // 2, mode="edge"), window / window.sum(), mode="valid")
+    z = np.arange(z0, BLADE_BOTTOM + 3.6e-3, dz)
+    u = OMEGA * rho[:, None] * np.interp(z, fine, smooth)[None, :] * np.where(rho > 0.023, 0.8, 1.0)[:, None]  # wall drag
     u = u + np.random.default_rng(seed).normal(0, noise * OMEGA * R_C, u.shape)
     return xr.DataArray(u, dims=("rho", "z"), coords={"rho": rho, "z": z}, attrs={"units": "m s-1"})
 
@@ -276,10 +284,12 @@ FIELDS = {
 }
 
 
+@pytest.mark.parametrize("cells", [(0.8e-3, 0.4e-3), (1.6e-3, 0.0), (1.6e-3, 0.8e-3), (1.6e-3, 1.2e-3)])
 @pytest.mark.parametrize("expected", list(FIELDS))
-def test_flow_state_of_synthetic_fields(expected):
+def test_flow_state_of_synthetic_fields(expected, cells):
     criterion = fs.FlowCriterion.for_particles(D_P, rho_min=R_I)
-    state = fs.classify_flow(velocity_field(FIELDS[expected]), OMEGA, BLADE_BOTTOM, criterion)
+    field = velocity_field(FIELDS[expected], dz=cells[0], z0=cells[1])  # fine cells, and 3.2 d_p ones
+    state = fs.classify_flow(field, OMEGA, BLADE_BOTTOM, criterion)
     assert state.state == expected, state.reason
     assert state.ok == (expected == "shear_band")
     attrs = state.attrs()
@@ -305,3 +315,19 @@ def test_flow_state_attrs_go_into_netcdf(tmp_path):
     xr.Dataset(attrs=state.attrs()).to_netcdf(path)
     back = xr.open_dataset(path)
     assert back.attrs["flow_state"] == "rigid_rotation" and back.attrs["flow_criterion_rho_max"] == "inf"
+
+
+@pytest.mark.parametrize("expected", list(FIELDS))
+def test_flow_state_from_coarse_grained_particles(expected):
+    """The whole path: particles -> coarse_grain -> velocity_theta_field -> classify_flow."""
+    blade_bottom, top = 14 * D_P, 18 * D_P
+    grid = cg.CylindricalGrid.regular((0.0, 0.0), 12 * D_P, 0.0, top, 3.2 * D_P)
+    pts = lattice(grid.rho_edges[-1] + 2 * A, top, jitter=0.05 * A)
+    shape = np.where(pts[:, 2] > blade_bottom, 1.0, FIELDS[expected](np.maximum(blade_bottom - pts[:, 2], 0.0)))
+    vel = OMEGA * shape[:, None] * np.column_stack([-pts[:, 1], pts[:, 0], np.zeros(len(pts))])
+    none = np.zeros((0, 3))
+    snap = cg.Snapshot(0.0, pts, vel, np.full(len(pts), A / 2), np.full(len(pts), MASS), none, none, none)
+    u = cg.velocity_theta_field(cg.coarse_grain(grid, [snap]))
+    assert u.dims == ("rho", "z") and u.attrs["units"] == "m s-1"
+    criterion = fs.FlowCriterion.for_particles(D_P, rho_min=2 * D_P)
+    assert fs.classify_flow(u, OMEGA, blade_bottom, criterion).state == expected

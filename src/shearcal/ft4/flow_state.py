@@ -15,13 +15,17 @@ noise of single cells averages out).
 
 Default thresholds (returned with the result, for the run's attributes):
 
-- near layer: the cells within ``near_depth`` = 3 d_p below the blades' lower edge, about one
-  coarse-graining cell (3.2 d_p), the first cell fully below the blades;
+- near layer: the cells 2 to 5.5 d_p below the blades' lower edge. It starts 0.6 kernel cutoffs
+  (cutoff = the cell, 3.2 d_p) below the blades, so that the material trapped between the blades,
+  which co-rotates in every state, adds < 1 % there; it is one cell deep, so that a cell centre
+  falls in it however the grid is aligned;
 - far layer: the cells deeper than ``far_depth`` = 10 d_p below the blades, i.e. below the
   paper's shear-band height H_gamma; a shear band has died out there;
-- ``slip_fraction`` = 0.1: in a shear band whose velocity falls roughly linearly over H_gamma
-  (Bridgwater et al., the paper's ref. 9), the near layer moves at ~0.5-0.85 of the head; a
-  slipping head leaves it at the few per cent that the kernel's smoothing and creep give;
+- ``slip_fraction`` = 0.1: a band whose velocity falls linearly over H_gamma (Bridgwater et al.,
+  the paper's ref. 9), smoothed by the 3.2 d_p kernel, reads 0.51-0.74 in the near layer
+  (depending on the grid's alignment), a slipping head 0.00 (plus its creep). A band of
+  5 d_p reads 0.09-0.51: bands that thin are at the limit of what 3.2 d_p cells resolve, and
+  the returned fractions show how close a run came;
 - ``rigid_fraction`` = 0.8: a rigid bed moves at ~1 (less a little at the wall, where the cup
   drags); a shear band leaves the far layer at ~0; 0.8 keeps a margin for the wall and noise.
 """
@@ -42,7 +46,8 @@ FlowStateName = Literal["shear_band", "rigid_rotation", "head_slip"]
 class FlowCriterion:
     """Thresholds of the classification (lengths in m, fractions of Omega rho)."""
 
-    near_depth: float  # m, near layer: blade_bottom - near_depth <= z < blade_bottom
+    near_depth_min: float  # m, near layer: blade_bottom - near_depth_max <= z <= blade_bottom - near_depth_min
+    near_depth_max: float  # m
     far_depth: float  # m, far layer: z <= blade_bottom - far_depth
     rigid_fraction: float = 0.8
     slip_fraction: float = 0.1
@@ -50,10 +55,11 @@ class FlowCriterion:
     rho_max: float = math.inf  # m
 
     @classmethod
-    def for_particles(cls, particle_diameter: float, near_depth_dp: float = 3.0, far_depth_dp: float = 10.0,
-                      **kwargs: float) -> FlowCriterion:
-        """The defaults, depths in particle diameters [m]."""
-        return cls(near_depth=near_depth_dp * particle_diameter, far_depth=far_depth_dp * particle_diameter, **kwargs)
+    def for_particles(cls, particle_diameter: float, near_depth_dp: tuple[float, float] = (2.0, 5.5),
+                      far_depth_dp: float = 10.0, **kwargs: float) -> FlowCriterion:
+        """The defaults, depths in particle diameters of ``particle_diameter`` [m]."""
+        return cls(near_depth_min=near_depth_dp[0] * particle_diameter, near_depth_max=near_depth_dp[1] * particle_diameter,
+                   far_depth=far_depth_dp * particle_diameter, **kwargs)
 
 
 @dataclass(frozen=True)
@@ -98,12 +104,12 @@ def classify_flow(velocity_theta: xr.DataArray, angular_velocity: float, blade_b
     :func:`shearcal.ft4.coarse_grain.velocity_theta_field`), the head's Omega [rad/s] and the
     height of the blades' lower edge [m] (the bed lies below it)."""
     c = criterion
-    near = corotation_fraction(velocity_theta, angular_velocity, blade_bottom - c.near_depth, blade_bottom,
-                               c.rho_min, c.rho_max)
+    near = corotation_fraction(velocity_theta, angular_velocity, blade_bottom - c.near_depth_max,
+                               blade_bottom - c.near_depth_min, c.rho_min, c.rho_max)
     far = corotation_fraction(velocity_theta, angular_velocity, -math.inf, blade_bottom - c.far_depth,
                               c.rho_min, c.rho_max)
     if not np.isfinite(near):
-        raise ValueError("no cell in the near layer below the blades: check blade_bottom and near_depth")
+        raise ValueError("no cell in the near layer below the blades: check blade_bottom and near_depth_*")
     state: FlowStateName
     if near < c.slip_fraction:
         state, reason = "head_slip", f"near-layer co-rotation {near:.3f} < slip_fraction {c.slip_fraction}"
