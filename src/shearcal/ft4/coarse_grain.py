@@ -57,6 +57,11 @@ from scipy.special import erf
 
 from shearcal.core.statistics import SE_METHOD, blocked_standard_error
 
+# the paper's mesh study (section 5.3): cubic cells of 7, 5.1, 3.9 and 3.2 d_p, 3.2 d_p chosen;
+# CylindricalGrid.regular takes the cell size in m: cell_size = PAPER_CELL_SIZE_DP * d_p
+CELL_SIZE_STUDY_DP = (7.0, 5.1, 3.9, 3.2)
+PAPER_CELL_SIZE_DP = 3.2
+
 Kernel = Literal["lucy", "gaussian"]
 RadialWeighting = Literal["rho", "area", "torque"]
 CYLINDRICAL = ["rho", "theta", "z"]
@@ -164,7 +169,7 @@ class CylindricalGrid:
 
     @cached_property
     def node_position(self) -> np.ndarray:
-        """Cartesian cell centres (n, 3) [m]."""
+        """Cartesian cell centres (n, 3) [m], at the radius :attr:`rho` (for plots and checks)."""
         rho = self.rho[self.node_ring]
         return np.column_stack([self.axis[0] + rho * np.cos(self.node_theta),
                                 self.axis[1] + rho * np.sin(self.node_theta), self.z[self.node_slab]])
@@ -365,6 +370,7 @@ def coarse_grain(grid: CylindricalGrid, snapshots: Iterable[Snapshot], kernel: K
     width = float(np.diff(grid.rho_edges)[0]) if kernel_width is None else kernel_width
     ds.attrs |= {"kernel": kernel, "kernel_width_m": width, "radial_cell_size_m": float(np.diff(grid.rho_edges)[0]),
                  "axial_cell_size_m": float(np.diff(grid.z_edges)[0]), "branch_points": branch_points,
+                 "subdivisions": grid.subdivisions,
                  "weighting": "w_i^J = W(|x_J - x_i|) V_J / sum_K W(|x_K - x_i|) V_K (eq 35, partition of unity)"}
     return ds
 
