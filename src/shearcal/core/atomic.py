@@ -58,10 +58,10 @@ def write_csv(path, rows, fieldnames=None) -> None:
             w.writerows(rows)
 
 
-def write_netcdf(ds, path) -> None:
-    """An xarray Dataset to netCDF-4."""
+def write_netcdf(ds, path, encoding: dict | None = None) -> None:
+    """An xarray Dataset to netCDF-4 (``encoding``: xarray's per-variable encoding, e.g. zlib)."""
     with atomic_path(path, suffix=".nc") as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
 
 
 def netcdf_is_readable(path) -> bool:

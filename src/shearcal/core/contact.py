@@ -87,6 +87,21 @@ def epsd_as_sds(
     return SdsRolling(k_r / r2, c_r / r2, rolling_friction, k_r, c_r, overlap)
 
 
+# Which extra value of the pair style's single() (compute pair/local pN) holds |F_t|: native
+# granular's are F_t (1-3), |F_t| (4), rolling torque (5-8), twist (9), x_i - x_j (10-12);
+# granular/paper's are F_n, |F_s|, |M_r|, delta (src/lammps_plugins/pair_granular_paper.cpp).
+# Both return the normal force as the pair force (fx fy fz).
+TANGENTIAL_FORCE_VALUE = {"native": "p4", "plugin": "p2"}
+
+
+def tangential_force_value(engine: str) -> str:
+    """compute pair/local's keyword for the tangential force magnitude of an engine."""
+    try:
+        return TANGENTIAL_FORCE_VALUE[engine]
+    except KeyError:
+        raise ValueError(f"unknown contact engine '{engine}'") from None
+
+
 def pair_style(engine: str, tangential_damping: str = "paper") -> str:
     """The ``pair_style`` line of an engine (see :func:`pair_coeff`)."""
     if engine == "native":
