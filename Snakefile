@@ -3,7 +3,8 @@
 #   snakemake --cores 2 all --configfile config/smoke.yaml            smoke overlay (CI-sized)
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 # Put targets BEFORE --configfile: it takes every word after it as a config file.
-# Stage targets: hss_runs, studies, trade, benchmarks, calibrate, sweep (and all). docs/architecture.md has the map.
+# Stage targets: hss_runs, studies, trade, benchmarks, calibrate, sweep, networks, report (and all);
+# snapshots (docs/measured/, not in all: make snapshots). docs/architecture.md has the map.
 import os
 import sys
 
@@ -11,8 +12,11 @@ from shearcal.hss.render import HSS_STAGES
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
 from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml, sweep_runs,
                                   recommended_settings, resolve_hss_run, study_run_names, uses_recommended)
+from shearcal.core.config import network_runs
+from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TABLES
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
-                                       convergence_settings,
+                                       config_hash, convergence_settings, network_analysis_settings, network_settings,
+                                       report_inputs, report_settings,
                                        hss_settings, load_workflow_config, study_settings, unreadable_outputs)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in
@@ -38,6 +42,10 @@ BENCH = f"benchmarks/{PROFILE}"
 # The runs listed under hss.runs (studies add theirs through their own tables).
 HSS_RUN_LIST_ORDERED = [hss_run_name(resolve_hss_run(CFG, i)) for i in range(len(CFG["hss"]["runs"]))]
 HSS_RUN_LIST = sorted(set(HSS_RUN_LIST_ORDERED))
+# The runs whose contact network is dumped (networks.runs; each a run of the config)
+NETWORK_RUNS = sorted({hss_run_name(r) for r in network_runs(CFG)})
+REPORT_TABLE_NUMBERS = sorted(REPORT_TABLES)
+REPORT_FIGURE_NUMBERS = sorted(REPORT_FIGURES)
 
 # An existing output that cannot be read (truncated, corrupt) would never be remade by
 # Snakemake, which only sees that it exists: say so, with the fix, before anything runs.
@@ -58,6 +66,8 @@ include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/studies.smk"
 include: "workflow/rules/convergence.smk"
 include: "workflow/rules/calibration.smk"
+include: "workflow/rules/networks.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
@@ -73,5 +83,7 @@ rule all:
         rules.calibrate.input,
         [f"{RESULTS}/calibration/numerics_check.md"] if CFG["convergence"]["knobs"] else [],
         rules.sweep.output,
+        # the reproduction report (its inputs: every stage of this profile's plan, networks included)
+        rules.reproduction_report.output,
         # a figure of every run the calibration's design proposed
         lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w) + e_report_runs(w)],

@@ -145,6 +145,54 @@ calibration:
 sweep:                          # paper Fig. 7: the grid on the calibration's numerics
   mu: [0.05, 0.15, 0.25, 0.35, 0.45]
   mu_r: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25]
+networks:                       # HSS force networks (paper Figs. 8-9): the two headline runs of hss.runs,
+  runs:                         # continued from their end restarts with contact dumps
+    - {sliding_friction: 0.25, rolling_friction: 0.0}
+    - {sliding_friction: 0.25, rolling_friction: 0.2}
+  strain: 1.0                   # 100 snapshots 0.01 strain apart, ~9000 contacts each at N = 4000
+  snapshots: 100
+  force_bins: 30
+  force_range: [1.0e-3, 10.0]
+  angle_bins: 72
+report:                         # the reproduction report (rule report) and docs/measured/ (rule snapshots)
+  verdict_sigma: 1.0
+  snapshot_files:              # docs/measured/default_<name> <- results/default/<path> (make snapshots)
+    reproduction.md: report/reproduction.md
+    table3.md: report/table3.md
+    table4.md: report/table4.md
+    table5.md: report/table5.md
+    table6.md: report/table6.md
+    table7.md: report/table7.md
+    table8.md: report/table8.md
+    report_items.csv: report/items.csv
+    figure8.png: report/figure8.png
+    figure9_hss.png: report/figure9.png
+    networks_fabric.md: networks/fabric.md
+    hss_summary.md: hss/summary.md
+    engines.csv: benchmark/engines.csv
+    engines.md: benchmark/engines.md
+    table3_shear_rate.md: studies/table3_shear_rate/table.md
+    table4_particle_number.md: studies/table4_particle_number/table.md
+    table5_youngs_modulus.md: studies/table5_youngs_modulus/table.md
+    table4_particle_number_rolling.md: studies/table4_particle_number_rolling/table.md
+    timestep.md: studies/timestep/table.md
+    timestep_rolling.md: studies/timestep_rolling/table.md
+    rolling_stiffness.md: studies/rolling_stiffness/table.md
+    stability.md: studies/stability/table.md
+    stability_timestep_E.md: studies/stability_timestep_E/table.md
+    stability_timestep_E.png: studies/stability_timestep_E/figure.png
+    recommended_check.md: studies/recommended_check/table.md
+    table7_rolling_models.md: studies/table7_rolling_models/table.md
+    table7.png: studies/table7_rolling_models/figure.png
+    trade.csv: convergence/trade.csv
+    trade.png: convergence/trade.png
+    recommended.yaml: convergence/recommended.yaml
+    run_length.csv: convergence/run_length.csv
+    calibration.md: calibration/calibration.md
+    calibration_figure7.png: calibration/figure7.png
+    calibration_map.png: calibration/map.png
+    sweep.md: sweep/sweep.md
+    figure7.png: sweep/figure7.png
 benchmark:                      # engine speed (rule benchmark_engines): quote only from a quiet machine
   strain: 0.05
   repeats: 3                    # packings per case: the scaling of 2 ranks varies by a few % between them

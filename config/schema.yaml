@@ -206,6 +206,82 @@ properties:
       mu: {type: array, items: {type: number, minimum: 0, maximum: 10}, default: [], description: "sliding frictions [1]"}
       mu_r: {type: array, items: {type: number, minimum: 0, maximum: 1}, default: [], description: "rolling frictions [1]"}
 
+  networks:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      HSS force networks (paper Figs. 8-9, rule network_contacts and networks): each run of
+      networks.runs is continued from its end restart with contact dumps; the run itself is
+      untouched. An empty runs list leaves the stage out (the report says "not run").
+    properties:
+      runs:
+        type: array
+        default: []
+        description: >
+          runs whose contact network is analysed: overrides of hss.defaults, like the items of
+          hss.runs; each must name a run of hss.runs or of a study (the run must exist to be continued)
+        items: {$ref: "#/$defs/hss_run_override"}
+      strain:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 20
+        default: 0.5
+        description: "shear strain of the continuation that is dumped [1], in (0, 20]"
+      snapshots:
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 50
+        description: "contact snapshots spread evenly over the continuation [1] (the paper: 150 time steps, > 1e6 contacts)"
+      force_bins:
+        type: integer
+        minimum: 2
+        maximum: 500
+        default: 30
+        description: "logarithmic bins of the contact-force PDF |F|/<F> (Fig. 9) [1]"
+      force_range:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 1000}
+        minItems: 2
+        maxItems: 2
+        default: [1.0e-3, 10.0]
+        description: "|F|/<F> range of the force-PDF bins [1], positive, ascending"
+      angle_bins:
+        type: integer
+        minimum: 4
+        maximum: 720
+        default: 72
+        description: "bins of the branch-angle PDF over [-pi, pi] (Fig. 8) [1]; even (a contact counts in both directions)"
+
+  report:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      The reproduction report (rule report): the paper's Tables 3-8 and Figs. 7-13 beside ours,
+      and the snapshots in docs/measured/ (rule snapshots). Which items are run follows from the
+      config (a study with compare_with, a non-empty sweep, networks.runs, an ft4 or
+      wall_friction section once those stages exist); the others read "not run".
+    properties:
+      verdict_sigma:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 1.0
+        description: >
+          a cell is "within" when |ours - paper| <= verdict_sigma x the paper's +- (its spread over
+          the window) [1]; cells whose paper value has no +- use the combined z-score instead
+      snapshot_files:
+        type: object
+        default: {}
+        description: >
+          name -> path under results/<profile>/: rule snapshots (make snapshots) copies each to
+          docs/measured/<profile>_<name>, stamped with the commit, the profile and the config hash
+          and listed in docs/measured/<profile>_MANIFEST.md
+        additionalProperties: {type: string, pattern: "^[A-Za-z0-9_][A-Za-z0-9_./-]*$"}
+        propertyNames: {pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]*$"}
+
   benchmark:
     type: object
     additionalProperties: false

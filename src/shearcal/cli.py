@@ -44,6 +44,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="run.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
+    p = sub.add_parser("network-contacts", help="contact dumps of a finished HSS run (a continuation): contacts.nc")
+    _add_settings(p)
+    p.add_argument("--run", required=True, help="HSS run name")
+    p.add_argument("--hss-run", required=True, help="the run's run.nc")
+    p.add_argument("--out", required=True, help="contacts.nc to write")
+    p.add_argument("--log", required=True, help="LAMMPS log file")
+    p.add_argument("--ranks", type=int, default=1)
+    p = sub.add_parser("networks", help="HSS force networks: networks.nc, fabric.md, Figs. 8 and 9 from contacts.nc files")
+    _add_settings(p)
+    for opt in ("--out-nc", "--out-md", "--out-fig8", "--out-fig9"):
+        p.add_argument(opt, required=True)
+    p.add_argument("contacts", nargs="+")
+    p = sub.add_parser("report", help="the reproduction report: Tables 3-8, Figs. 7-13 beside the paper's")
+    _add_settings(p)
+    p.add_argument("--inputs", required=True, help="JSON: input name -> path (the rule's inputs)")
+    p.add_argument("--out-dir", required=True)
+    p = sub.add_parser("snapshots", help="copy results into docs/measured/ with a stamp and a manifest")
+    _add_settings(p)
+    p.add_argument("--manifest", required=True)
+    p.add_argument("--sources", nargs="*", default=[])
+    p.add_argument("--outputs", nargs="*", default=[])
     p = sub.add_parser("summary", help="gather run.nc files into summary.nc, summary.csv and summary.md")
     p.add_argument("--out", required=True)
     p.add_argument("--out-csv", required=True)
@@ -130,6 +151,34 @@ def main(argv: list[str] | None = None) -> int:
 
             settings = _settings(args, lambda cfg: settings_for(cfg, args.run))
             run_hss(settings, args.run, Path(args.out), Path(args.log), args.ranks)
+        elif args.command == "network-contacts":
+            from shearcal.hss.contacts import run_network_contacts
+            from shearcal.core.config import find_hss_run
+
+            settings = _settings(args, lambda cfg: ws.network_settings(cfg, find_hss_run(cfg, args.run)[1]))
+            ds = run_network_contacts(settings, args.run, Path(args.hss_run), Path(args.out), Path(args.log), args.ranks)
+            print(f"[{args.run}] contacts {ds.attrs['status']} {ds.attrs.get('status_reason', '')}".rstrip())
+        elif args.command == "networks":
+            from shearcal.hss.network_figures import run_networks
+
+            settings = _settings(args, ws.network_analysis_settings)
+            run_networks(settings["networks"], settings["profile"], [Path(c) for c in args.contacts], Path(args.out_nc),
+                         Path(args.out_md), Path(args.out_fig8), Path(args.out_fig9))
+            print(Path(args.out_md).read_text())
+        elif args.command == "report":
+            from shearcal.report.stage import build_report
+
+            print(build_report(_settings(args, ws.report_settings), json.loads(args.inputs), Path(args.out_dir)))
+        elif args.command == "snapshots":
+            from shearcal.report.snapshots import write_snapshots
+
+            s = _settings(args, lambda cfg: {"profile": cfg["profile"], "config_hash": ws.config_hash(cfg),
+                                             "files": cfg["report"]["snapshot_files"]})
+            if len(args.sources) != len(s["files"]) or len(args.outputs) != len(s["files"]):
+                raise ConfigError("snapshots: one source and one output per report.snapshot_files entry")
+            for row in write_snapshots(s["profile"], s["config_hash"], s["files"], [Path(p) for p in args.sources],
+                                       [Path(p) for p in args.outputs], Path(args.manifest)):
+                print(row)
         elif args.command == "summary":
             from shearcal.hss.summary import write_summary_stage
 

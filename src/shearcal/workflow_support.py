@@ -65,6 +65,18 @@ def calibration_settings_of(config: dict) -> dict:
             "calibration": config["calibration"], "sweep": config.get("sweep") or {}}
 
 
+def network_settings(config: dict, run: dict) -> dict:
+    """A network continuation: the HSS run's own settings and the dump's (networks section, the
+    analysis keys left out: changing bins must not rerun LAMMPS)."""
+    net = config["networks"]
+    return {**hss_settings(config, run), "networks": {"strain": net["strain"], "snapshots": net["snapshots"]}}
+
+
+def network_analysis_settings(config: dict) -> dict:
+    net = config["networks"]
+    return {"profile": config["profile"], "networks": {k: net[k] for k in ("force_bins", "force_range", "angle_bins")}}
+
+
 def benchmark_settings(config: dict) -> dict:
     # a whole (small) config: the benchmark validates its shortened run like any other
     return {**_common(config), "profile": config["profile"], "runner": {**_common(config)["runner"], "mpi_ranks": 1},
@@ -76,6 +88,53 @@ def calibration_data_files(config: dict) -> list[str]:
     measurement reruns what was computed from it."""
     cal = config.get("calibration") or {}
     return sorted(s["file"] for s in (cal.get("experiment", {}), cal.get("sliding", {})) if "file" in s)
+
+
+REPORT_TABLES = ("table3_shear_rate", "table4_particle_number", "table5_youngs_modulus", "table7_rolling_models")
+
+
+def report_plan(config: dict) -> dict:
+    """Which of the report's items this profile's DAG produces, from the config alone (never
+    from which files happen to exist): studies by their compare_with, the sweep when its grid is
+    given, the networks when networks.runs is, FT4 and wall friction when their sections exist."""
+    studies = {t: sorted(s for s, spec in config.get("studies", {}).items() if spec.get("compare_with") == t)
+               for t in REPORT_TABLES}
+    sweep = config.get("sweep") or {}
+    return {"studies": studies, "sweep": bool(sweep.get("mu") and sweep.get("mu_r")),
+            "networks": bool((config.get("networks") or {}).get("runs")),
+            "ft4": bool(config.get("ft4")), "wall_friction": bool(config.get("wall_friction"))}
+
+
+def report_inputs(config: dict, results: str) -> dict[str, str]:
+    """The report's inputs (name -> path): the outputs of the stages in this profile's plan, and
+    the agreed files of the stages to come (docs/architecture.md, "Report contract")."""
+    plan = report_plan(config)
+    inputs = {"paper": "data/reference/angus2020_tables.yaml", "hss_summary": f"{results}/hss/summary.nc"}
+    for studies in plan["studies"].values():
+        inputs.update({f"study_{s}": f"{results}/studies/{s}/table.csv" for s in studies})
+    if plan["sweep"]:
+        inputs.update(sweep_nc=f"{results}/sweep/sweep.nc", sweep_fig7=f"{results}/sweep/figure7.png")
+    if plan["networks"]:
+        inputs.update(networks_nc=f"{results}/networks/networks.nc", networks_md=f"{results}/networks/fabric.md",
+                      fig8=f"{results}/networks/figure8.png", fig9=f"{results}/networks/figure9.png")
+    if plan["ft4"]:
+        inputs.update(ft4_table6=f"{results}/ft4/table6.nc",
+                      **{f"ft4_fig{n}": f"{results}/ft4/figure{n}.png" for n in (10, 11, 12)})
+    if plan["wall_friction"]:
+        inputs.update(wall_table8=f"{results}/wall_friction/table8.nc", wall_fig13=f"{results}/wall_friction/figure13.png")
+    return inputs
+
+
+def config_hash(config: dict) -> str:
+    """A short hash of the resolved config (the stamp of the report and of docs/measured/)."""
+    import hashlib
+
+    return hashlib.sha256(as_json(config).encode()).hexdigest()[:12]
+
+
+def report_settings(config: dict) -> dict:
+    return {"profile": config["profile"], "report": {"verdict_sigma": config["report"]["verdict_sigma"]},
+            "plan": report_plan(config), "config_hash": config_hash(config)}
 
 
 def as_json(settings: dict) -> str:

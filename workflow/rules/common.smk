@@ -24,6 +24,11 @@ def hss_job_settings(wildcards):
     return as_json(hss_settings(CFG, hss_run_of(wildcards.run)))
 
 
+def network_job_settings(wildcards):
+    """The JSON settings of one network continuation: its HSS run's and the dump's."""
+    return as_json(network_settings(CFG, hss_run_of(wildcards.run)))
+
+
 def recommended_run_figures(wildcards):
     """Time-series figures of the runs of studies on the recommended settings."""
     studies = [s for s in sorted(CFG["studies"]) if uses_recommended(CFG, s)]

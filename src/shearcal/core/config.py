@@ -168,6 +168,13 @@ def validate_config(config: dict) -> dict:
     elif config.get("sweep"):
         raise ConfigError("config key 'sweep': the sweep runs on the calibration's base; give a 'calibration' section")
     hss_runs_by_name(config)  # duplicate names with different settings are an error
+    net = config.get("networks") or {}
+    if net.get("force_range") and not net["force_range"][0] < net["force_range"][1]:
+        raise ConfigError(f"config key 'networks.force_range' = {net['force_range']}: must be ascending")
+    if net.get("angle_bins", 2) % 2:
+        raise ConfigError(f"config key 'networks.angle_bins' = {net['angle_bins']}: must be even "
+                          "(a contact counts in both of its directions)")
+    network_runs(config)
     return config
 
 
@@ -474,6 +481,19 @@ def hss_runs_by_name(config: dict, recommended: dict | None = None) -> dict[str,
         if name in runs and runs[name] != run:
             raise ConfigError(f"{where}: run '{name}' already exists with other settings (seed, strain, ...)")
         runs[name] = run
+    return runs
+
+
+def network_runs(config: dict) -> list[dict]:
+    """The runs of networks.runs (each resolved like an item of hss.runs); each must be a run of
+    the config (hss.runs, a study or the sweep), since its network is a continuation of it."""
+    runs = [merge_run(config, r) for r in (config.get("networks") or {}).get("runs", [])]
+    if runs:
+        known = hss_runs_by_name(config)
+        for k, run in enumerate(runs):
+            if hss_run_name(run) not in known:
+                raise ConfigError(f"networks.runs[{k}]: run '{hss_run_name(run)}' is not a run of hss.runs, "
+                                  "a study or the sweep (its contact network continues that run)")
     return runs
 
 

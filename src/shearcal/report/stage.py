@@ -1,0 +1,396 @@
+"""The reproduction report (rule ``report``): the paper's Tables 3-8 and Figs. 7-13 beside ours.
+
+Everything is read from the pipeline's own outputs, given as ``inputs`` (name -> path; the
+rule's declared inputs). Which items are run follows from the ``plan`` (the config, via
+:func:`shearcal.workflow_support.report_plan`): an item whose stage is not in this profile's DAG
+reads "not run", never missing. A later stage only drops its files at the agreed paths
+(docs/architecture.md, "Report contract") and names them in the plan.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from shearcal.core import atomic
+from shearcal.core.config import read_yaml
+from shearcal.report.verdict import NOT_RUN, Cell, verdict
+
+TABLES = {
+    3: "Table 3: bulk friction against shear rate (N = 6000, E = 0.025 GPa, (mu, mu_r) = (0.25, 0))",
+    4: "Table 4: particle number (E = 0.025 GPa, gamma_dot = 0.0252 1/s, (0.25, 0))",
+    5: "Table 5: Young's modulus (N = 4000, gamma_dot = 0.0252 1/s, (0.25, 0))",
+    6: "Table 6: bulk friction, HSS against the shear-cell (SC) simulations",
+    7: "Table 7: HSS mu* by rolling model",
+    8: "Table 8: FT4 simulations with wall friction mu_w, (mu, mu_r) = (0.45, 0.15)",
+}
+FIGURES = {
+    7: ("Fig. 7: mu* against mu for each mu_r (HSS, EPSD), with mu*_exp and mu_exp", "sweep"),
+    8: ("Fig. 8: polar PDFs of branch-vector angles, xz plane, strong and weak networks (HSS)", "networks"),
+    9: ("Fig. 9: contact-force PDF |F|/<F> on logarithmic bins, HSS (and the shear cell's shear zone)", "networks"),
+    10: ("Fig. 10: polar branch-vector PDFs on the theta-z, theta-rho, rho-z planes (shear cell)", "ft4"),
+    11: ("Fig. 11: local friction against rho* = rho/R_e (shear cell)", "ft4"),
+    12: ("Fig. 12: local contact number and <U_theta>/(Omega R_c) against rho* (shear cell)", "ft4"),
+    13: ("Fig. 13: <sigma_zz>/sigma_zz(base) against rho* for mu_w = 0.10, 0.15, 0.20", "wall_friction"),
+}
+STAGE_OF_TABLE = {3: "studies", 4: "studies", 5: "studies", 6: "hss", 7: "studies", 8: "wall_friction"}
+
+
+def _f(x, fmt: str = ".3f") -> str:
+    return format(x, fmt) if isinstance(x, (int, float)) and math.isfinite(x) else ""
+
+
+def _pm(x, e, fmt: str = ".3f") -> str:
+    if not (isinstance(x, (int, float)) and math.isfinite(x)):
+        return ""
+    return f"{x:{fmt}} +- {e:{fmt}}" if isinstance(e, (int, float)) and math.isfinite(e) else f"{x:{fmt}}"
+
+
+def _num(row: dict, key: str) -> float:
+    try:
+        return float(row.get(key, "nan") or "nan")
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def _read_csv(path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+class Table:
+    """One report table: header, rows of strings, and the cells that carry verdicts."""
+
+    def __init__(self, number: int, header: list[str], status: str = "run", note: str = ""):
+        self.number, self.header, self.status, self.note = number, header, status, note
+        self.rows: list[list[str]] = []
+        self.cells: list[tuple[str, Cell]] = []
+
+    def add(self, row: list[str]) -> None:
+        self.rows.append(row)
+
+    def cell(self, label: str, c: Cell) -> list[str]:
+        self.cells.append((label, c))
+        return [_f(c.z, ".2f"), c.verdict]
+
+    def markdown(self) -> str:
+        lines = [f"## {TABLES[self.number]}", ""]
+        if self.status != "run":
+            lines += [f"**not run**: {self.status}", ""]
+        if self.rows:
+            lines += ["| " + " | ".join(self.header) + " |", "|" + "---|" * len(self.header)]
+            lines += ["| " + " | ".join(r) + " |" for r in self.rows]
+        if self.note:
+            lines += ["", self.note]
+        counts = self.verdict_counts()
+        if counts:
+            lines += ["", "Verdicts: " + ", ".join(f"{v} {n}" for v, n in sorted(counts.items()))]
+        return "\n".join(lines) + "\n"
+
+    def verdict_counts(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for _, c in self.cells:
+            out[c.verdict] = out.get(c.verdict, 0) + 1
+        return out
+
+
+MU_NOTE = ("mu* two ways: tau/P (eq 28, P = Tr(sigma)/3) and tau/sigma_zz; the paper's +- is its spread over the "
+           "window, ours is the blocked standard error (SE). z = (ours - paper)/sqrt(SE^2 + pm^2); verdict: within "
+           "when |ours - paper| <= {sigma:g} x the paper's +- (without a +-: 2 SE). Our runs are at this profile's "
+           "numerics (I, N, E as listed), not the paper's.")
+
+
+def _study_rows(inputs: dict, table: str, plan: dict) -> list[dict]:
+    rows = []
+    for study in plan["studies"].get(table, []):
+        for r in _read_csv(inputs[f"study_{study}"]):
+            r["study"] = study
+            rows.append(r)
+    return rows
+
+
+def _mu_cells(t: Table, label: str, r: dict, paper: float, pm: float, sigma: float) -> list[str]:
+    status = r.get("status", "ok")
+    a = verdict(_num(r, "mu_star"), _num(r, "mu_star_sem"), paper, pm, sigma, status)
+    b = verdict(_num(r, "mu_star_zz"), _num(r, "mu_star_zz_sem"), paper, pm, sigma, status)
+    return ([_pm(a.ours, a.ours_se)] + t.cell(f"{label} tau/P", a) + [_pm(b.ours, b.ours_se)]
+            + t.cell(f"{label} tau/sigma_zz", b))
+
+
+def table3(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
+    t = Table(3, ["paper gamma_dot [1/s]", "paper I (r_p)", "paper mu*", "our run", "I (eq 27, d_p)",
+                  "I = gd d sqrt(rho/P)", "gamma_dot [1/s]", "mu* tau/P", "z", "verdict", "mu* tau/sigma_zz", "z",
+                  "verdict"], note=MU_NOTE.format(sigma=sigma) + " Rates the paper did not run are set beside its "
+                  "quasi-static plateau (the mean of its three rows, all at I <= 9e-6).")
+    entries = paper["table3_shear_rate"]
+    rows = _study_rows(inputs, "table3_shear_rate", plan)
+    if not plan["studies"].get("table3_shear_rate"):
+        t.status = "no study with compare_with: table3_shear_rate in this profile"
+    for e in entries:
+        mine = [r for r in rows if abs(_num(r, "gamma_dot_1_per_s") - e["gamma_dot"]) <= 0.02 * e["gamma_dot"]]
+        base = [_f(e["gamma_dot"], ".4g"), _f(e["I"], ".3g"), _pm(e["mu_star"], e["mu_star_pm"])]
+        if not mine:
+            c = verdict(None, None, e["mu_star"], e["mu_star_pm"], sigma, NOT_RUN)
+            t.add(base + ["not run at this rate", "", "", "", ""] + t.cell(f"gamma_dot {e['gamma_dot']} tau/P", c)
+                  + [""] + [_f(float("nan")), NOT_RUN])
+        for r in mine:
+            t.add(base + [r["run"], _f(_num(r, "I_dp"), ".3g"), _f(_num(r, "I_literature"), ".3g"),
+                          _f(_num(r, "gamma_dot_1_per_s"), ".4g")] + _mu_cells(t, r["run"], r, e["mu_star"], e["mu_star_pm"], sigma))
+    plateau = [r for r in rows if r.get("paper_column") == "quasi-static plateau"]
+    for r in plateau:
+        t.add(["plateau", "<= 9.12e-6", _pm(_num(r, "paper_mu_star"), _num(r, "paper_mu_star_pm")), r["run"],
+               _f(_num(r, "I_dp"), ".3g"), _f(_num(r, "I_literature"), ".3g"), _f(_num(r, "gamma_dot_1_per_s"), ".4g")]
+              + _mu_cells(t, r["run"], r, _num(r, "paper_mu_star"), _num(r, "paper_mu_star_pm"), sigma))
+    return t
+
+
+def _packing_table(number: int, key: str, paper_key: str, fmt_key, paper: dict, inputs: dict, plan: dict,
+                   sigma: float, match) -> Table:
+    table = f"table{number}_" + ("particle_number" if number == 4 else "youngs_modulus")
+    t = Table(number, [paper_key, "our run", "mu* tau/P", "z", "verdict", "mu* tau/sigma_zz", "z", "verdict",
+                       "paper mu*", "phi", "paper phi", "z", "verdict", "C", "paper C", "z", "verdict"]
+              + (["t_bc at 0.0252 1/s [s]", "paper t_bc [s]"] if number == 5 else []),
+              note=MU_NOTE.format(sigma=sigma) + " phi and C are compared only at the paper's E (they depend on E).")
+    if not plan["studies"].get(table):
+        t.status = f"no study with compare_with: {table} in this profile"
+    rows = _study_rows(inputs, table, plan)
+    for e in paper[table]:
+        mine = [r for r in rows if match(r, e)]
+        if not mine:
+            mine = [{"run": "not run", "status": NOT_RUN}]
+        for r in mine:
+            status = r.get("status", "ok")
+            cells = [fmt_key(e), r["run"]] + _mu_cells(t, f"{r['run']} ({fmt_key(e)})", r, e["mu_star"], e["mu_star_pm"], sigma)
+            cells += [_pm(e["mu_star"], e["mu_star_pm"])]
+            for q, fmt in (("phi", ".4f"), ("C", ".3f")):
+                p = _num(r, f"paper_{q}") if status != NOT_RUN else e[q]
+                ppm = _num(r, f"paper_{q}_pm") if status != NOT_RUN else e[f"{q}_pm"]
+                c = verdict(_num(r, q), _num(r, f"{q}_sem"), p, ppm, sigma, status)
+                cells += [_pm(c.ours, c.ours_se, fmt), _pm(p, ppm, fmt) or "(other E)"] + t.cell(f"{r['run']} {q}", c)
+            if number == 5:
+                cells += [_f(_num(r, "t_bc_at_paper_rate_s"), ".3g"), _f(e.get("t_bc", float("nan")), ".3g")]
+            t.add(cells)
+    return t
+
+
+def table4(paper, inputs, plan, sigma) -> Table:
+    return _packing_table(4, "N", "paper N", lambda e: str(e["N"]), paper, inputs, plan, sigma,
+                          lambda r, e: r.get("N") not in (None, "") and int(float(r["N"])) == e["N"])
+
+
+def table5(paper, inputs, plan, sigma) -> Table:
+    return _packing_table(5, "E", "paper E [GPa]", lambda e: f"{e['E_GPa']:g}", paper, inputs, plan, sigma,
+                          lambda r, e: abs(_num(r, "E_Pa") - e["E_GPa"] * 1e9) <= 1e-6 * e["E_GPa"] * 1e9)
+
+
+def _hss_pairs(inputs: dict) -> dict[tuple[float, float], dict]:
+    """Our steady mu* per (mu, mu_r) for Table 6: hss.runs first (plugin, the headline numerics),
+    then the sweep's grid."""
+    out: dict[tuple[float, float], dict] = {}
+    if "hss_summary" in inputs:
+        with xr.open_dataset(inputs["hss_summary"]) as ds:
+            df = ds.to_dataframe().reset_index()
+        for r in df.to_dict("records"):
+            key = (round(float(r["sliding_friction"]), 6), round(float(r["rolling_friction"]), 6))
+            if key in out or (r["rolling_friction"] > 0 and r.get("rolling_model") not in ("epsd", "sds")):
+                continue
+            out[key] = {"source": f"hss {r['run']}", "status": r["status"], "mu_star": r["mu_star_mean"],
+                        "mu_star_sem": r["mu_star_sem"], "mu_star_zz": r.get("mu_star_zz_mean", float("nan")),
+                        "mu_star_zz_sem": r.get("mu_star_zz_sem", float("nan"))}
+    if "sweep_nc" in inputs:
+        with xr.open_dataset(inputs["sweep_nc"]) as ds:
+            for mu in ds["mu"].values:
+                for mur in ds["mu_r"].values:
+                    key = (round(float(mu), 6), round(float(mur), 6))
+                    if key in out:
+                        continue
+                    s = ds.sel(mu=mu, mu_r=mur)
+                    out[key] = {"source": "sweep", "status": str(s["status"].values),
+                                "mu_star": float(s["mu_star_P_mean"]), "mu_star_sem": float(s["mu_star_P_sem"]),
+                                "mu_star_zz": float(s["mu_star_zz_mean"]), "mu_star_zz_sem": float(s["mu_star_zz_sem"])}
+    return out
+
+
+def table6(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
+    t = Table(6, ["mu", "mu_r", "paper HSS", "ours HSS tau/P", "z", "verdict", "ours HSS tau/sigma_zz", "z",
+                  "verdict", "source", "paper SC torque", "ours SC torque", "z", "verdict", "paper SC local",
+                  "ours SC local", "z", "verdict"],
+              note=MU_NOTE.format(sigma=sigma) + " SC: the FT4 stage's results/<profile>/ft4/table6.nc "
+                   "(mu_star_torque, mu_star_local with _sem) on dimension pair.")
+    ours = _hss_pairs(inputs)
+    sc = None
+    if plan.get("ft4") and "ft4_table6" in inputs:
+        with xr.open_dataset(inputs["ft4_table6"]) as ds:
+            sc = ds.load()
+    for e in paper["table6_bulk_friction"]:
+        key = (round(e["mu"], 6), round(e["mu_r"], 6))
+        r = ours.get(key, {"status": NOT_RUN, "source": "not run"})
+        row = [f"{e['mu']:.2f}", f"{e['mu_r']:.2f}", _pm(e["hss"], e["hss_pm"])]
+        row += _mu_cells(t, f"({e['mu']}, {e['mu_r']}) HSS", r, e["hss"], e["hss_pm"], sigma)[:]
+        row += [r["source"]]
+        for kind in ("torque", "local"):
+            p, ppm = e[f"sc_{kind}"], e[f"sc_{kind}_pm"]
+            if sc is not None:
+                sel = sc.where((abs(sc["mu"] - e["mu"]) < 1e-9) & (abs(sc["mu_r"] - e["mu_r"]) < 1e-9), drop=True)
+                val = float(sel[f"mu_star_{kind}"].values[0]) if sel.sizes.get("pair", 0) else float("nan")
+                se = float(sel[f"mu_star_{kind}_sem"].values[0]) if sel.sizes.get("pair", 0) else float("nan")
+                c = verdict(val, se, p, ppm, sigma, "ok" if math.isfinite(val) else NOT_RUN)
+            else:
+                c = verdict(None, None, p, ppm, sigma, NOT_RUN)
+            row += [_pm(p, ppm), _pm(c.ours, c.ours_se) or "not run"] + t.cell(f"({e['mu']}, {e['mu_r']}) SC {kind}", c)
+        t.add(row)
+    if sc is None:
+        t.note += " The FT4 stage is not run in this profile: its columns read 'not run'."
+    return t
+
+
+TABLE7_LABELS = {"CDT": "CDT", "EPSD_eta0": "EPSD eta_r = 0", "EPSD_eta0.3": "EPSD eta_r = 0.3", "EPSD2": "EPSD2"}
+
+
+def table7(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
+    t7 = paper["table7_rolling_models"]
+    cols = t7["columns"]
+    header = ["mu", "mu_r"]
+    for c in cols:
+        header += [f"{TABLE7_LABELS[c]}: paper", "ours tau/P", "verdict", "ours tau/sigma_zz", "verdict"]
+    t = Table(7, header, note=MU_NOTE.format(sigma=sigma) + " The paper gives no +- in Table 7 (its Table 6 "
+              "gives 0.012-0.018 for the same runs): within = |ours - paper| <= 2 SE. Sources: studies with "
+              "compare_with: table7_rolling_models; the EPSD eta_r = 0.3 column also from the sweep where a study "
+              "has no run.")
+    rows = _study_rows(inputs, "table7_rolling_models", plan)
+    sweep = _hss_pairs({"sweep_nc": inputs["sweep_nc"]}) if "sweep_nc" in inputs else {}
+    if not rows and not sweep:
+        t.status = "no study with compare_with: table7_rolling_models and no sweep in this profile"
+    for e in t7["rows"]:
+        row = [f"{e['mu']:.2f}", f"{e['mu_r']:.2f}"]
+        for col, value in zip(cols, e["values"]):
+            mine = [r for r in rows if abs(_num(r, "mu") - e["mu"]) < 1e-9 and abs(_num(r, "mu_r") - e["mu_r"]) < 1e-9
+                    and r.get("paper_column") in (col, "all models (mu_r = 0)")]
+            r = mine[0] if mine else None
+            if r is None and col == "EPSD_eta0.3" and (round(e["mu"], 6), round(e["mu_r"], 6)) in sweep:
+                r = sweep[(round(e["mu"], 6), round(e["mu_r"], 6))]
+            r = r or {"status": NOT_RUN}
+            a = verdict(_num(r, "mu_star"), _num(r, "mu_star_sem"), value, None, sigma, r["status"])
+            b = verdict(_num(r, "mu_star_zz"), _num(r, "mu_star_zz_sem"), value, None, sigma, r["status"])
+            t.cells += [(f"({e['mu']}, {e['mu_r']}) {col} tau/P", a), (f"({e['mu']}, {e['mu_r']}) {col} tau/sigma_zz", b)]
+            row += [f"{value:.3f}", _pm(a.ours, a.ours_se) or "-", a.verdict, _pm(b.ours, b.ours_se) or "-", b.verdict]
+        t.add(row)
+    return t
+
+
+def table8(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
+    t = Table(8, ["mu_w", "paper mu*", "ours mu*", "z", "verdict", "note"],
+              note="Ours: the wall-friction stage's results/<profile>/wall_friction/table8.nc (mu_star, mu_star_sem, "
+                   "status on dimension mu_w).")
+    ds = None
+    if plan.get("wall_friction") and "wall_table8" in inputs:
+        with xr.open_dataset(inputs["wall_table8"]) as src:
+            ds = src.load()
+    else:
+        t.status = "the wall-friction stage is not in this profile (no rule yet)"
+    for e in paper["table8_wall_friction"]:
+        val = se = float("nan")
+        status = NOT_RUN
+        if ds is not None:
+            sel = ds.where(abs(ds["mu_w"] - e["mu_w"]) < 1e-9, drop=True)
+            if sel.sizes.get("mu_w", 0):
+                val, se = float(sel["mu_star"].values[0]), float(sel["mu_star_sem"].values[0])
+                status = str(sel["status"].values[0]) if "status" in sel else "ok"
+        c = verdict(val, se, e.get("mu_star"), e.get("mu_star_pm"), sigma, status)
+        t.add([f"{e['mu_w']:.2f}", _pm(e.get("mu_star") if e.get("mu_star") is not None else float("nan"),
+                                       e.get("mu_star_pm", float("nan"))) or "failed in the paper",
+               _pm(c.ours, c.ours_se) or c.verdict] + t.cell(f"mu_w {e['mu_w']}", c) + [e.get("note", "")])
+    return t
+
+
+# ---- figures ----------------------------------------------------------------------------------
+
+
+def _placeholder(path: Path, title: str, reason: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(3.5, 1.6))
+    ax.axis("off")
+    ax.text(0.5, 0.62, title.split(":")[0] + ": not run", ha="center", va="center", fontsize=11, weight="bold")
+    ax.text(0.5, 0.28, reason, ha="center", va="center", fontsize=7, wrap=True)
+    atomic.save_figure(fig, path)
+
+
+def figures(inputs: dict, plan: dict, out_dir: Path) -> list[dict]:
+    """Each of Figs. 7-13 as report/figureN.png: the stage's figure, or a 'not run' card."""
+    items = []
+    sources = {7: "sweep_fig7", 8: "fig8", 9: "fig9", 10: "ft4_fig10", 11: "ft4_fig11", 12: "ft4_fig12",
+               13: "wall_fig13"}
+    for n, (title, stage) in FIGURES.items():
+        out = out_dir / f"figure{n}.png"
+        src = inputs.get(sources[n]) if plan.get(stage) else None
+        if src:
+            with atomic.atomic_path(out, suffix=".png") as tmp:
+                shutil.copyfile(src, tmp)
+            status = "run" + (" (HSS half; the shear-cell half: not run)" if n == 9 and not plan.get("ft4") else "")
+        else:
+            reason = f"the {stage} stage is not in this profile" + ("" if stage in ("sweep", "networks") else " (no rule yet)")
+            _placeholder(out, title, reason)
+            status = f"not run: {reason}"
+        items.append({"item": f"Fig. {n}", "title": title, "status": status, "source": str(src or ""),
+                      "file": out.name})
+    return items
+
+
+# ---- the stage -------------------------------------------------------------------------------
+
+
+def build_report(settings: dict, inputs: dict, out_dir: Path) -> str:
+    """Write report/{reproduction.md, table3..8.md, items.csv, figure7..13.png}; return the summary."""
+    out_dir = Path(out_dir)
+    plan, sigma = settings["plan"], settings["report"]["verdict_sigma"]
+    paper = read_yaml(inputs["paper"])
+    tables = [table3(paper, inputs, plan, sigma), table4(paper, inputs, plan, sigma), table5(paper, inputs, plan, sigma),
+              table6(paper, inputs, plan, sigma), table7(paper, inputs, plan, sigma), table8(paper, inputs, plan, sigma)]
+    for t in tables:
+        atomic.write_text(out_dir / f"table{t.number}.md", f"# {TABLES[t.number]} ({settings['profile']} profile)\n\n"
+                          + t.markdown().split("\n", 2)[2])
+    figs = figures(inputs, plan, out_dir)
+    items = []
+    for t in tables:
+        counts = t.verdict_counts()
+        if t.status != "run":
+            status = f"not run: {t.status}"
+        else:
+            status = "run" if any(v != NOT_RUN for v in counts) else "not run"
+        items.append({"item": f"Table {t.number}", "title": TABLES[t.number], "status": status,
+                      "source": "", "file": f"table{t.number}.md",
+                      "verdicts": "; ".join(f"{v} {n}" for v, n in sorted(counts.items()))})
+    items += [{**f, "verdicts": ""} for f in figs]
+    atomic.write_csv(out_dir / "items.csv", items, fieldnames=["item", "title", "status", "verdicts", "file", "source"])
+    from shearcal.core.provenance import git_commit
+
+    stamp = (f"Generated by rule report (shearcal.report.stage): commit {git_commit()}, profile {settings['profile']}, "
+             f"config hash {settings['config_hash']}.")
+    lines = [f"# Reproduction of Angus et al. (2020): {settings['profile']} profile", "",
+             stamp, "",
+             "Every table and figure of the paper's results (Tables 3-8, Figs. 7-13), ours beside the paper's. "
+             "An item whose stage is not part of this profile reads **not run**.", "",
+             "| item | status | verdicts | file |", "|---|---|---|---|"]
+    for it in items:
+        lines.append(f"| {it['item']} | {it['status']} | {it['verdicts']} | {it['file']} |")
+    lines.append("")
+    for t in tables:
+        lines.append(t.markdown())
+    if "networks_md" in inputs and plan.get("networks"):
+        text = Path(inputs["networks_md"]).read_text().split("\n", 2)[2]
+        lines += ["## Fabric anisotropy beside mu* (HSS, the runs of Figs. 8-9)", "", text]
+    lines += ["## Figures", ""]
+    for f in figs:
+        lines += [f"### {f['title']}", "", f"{f['status']}", "", f"![{f['item']}]({f['file']})", ""]
+    text = "\n".join(lines) + "\n"
+    atomic.write_text(out_dir / "reproduction.md", text)
+    return text

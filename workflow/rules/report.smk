@@ -1,0 +1,51 @@
+# The reproduction report (issue 14): the paper's Tables 3-8 and Figs. 7-13 beside ours, from the
+# outputs of the stages in this profile's DAG (the plan: shearcal.workflow_support.report_plan);
+# the others read "not run". Stage targets: report (in all) and snapshots (docs/measured/).
+
+
+rule reproduction_report:
+    """reproduction.md, Tables 3-8 in the paper's layout with verdicts, Figs. 7-13 (or 'not run')."""
+    message:
+        "reproduction report"
+    input:
+        **report_inputs(CFG, RESULTS),
+    output:
+        md=f"{RESULTS}/report/reproduction.md",
+        tables=expand(f"{RESULTS}/report/table{{n}}.md", n=REPORT_TABLE_NUMBERS),
+        item_list=f"{RESULTS}/report/items.csv",
+        figures=[report(f"{RESULTS}/report/figure{n}.png", category="Reproduction (Figs. 7-13)",
+                        caption=f"../report/report_figure{n}.rst") for n in REPORT_FIGURE_NUMBERS],
+    log:
+        f"{LOGS}/report/report.log",
+    params:
+        settings=as_json(report_settings(CFG)),
+        inputs=as_json(report_inputs(CFG, RESULTS)),
+        out_dir=f"{RESULTS}/report",
+    shell:
+        "python -m shearcal report --settings {params.settings:q} --inputs {params.inputs:q} "
+        "--out-dir {params.out_dir} > {log} 2>&1"
+
+
+rule report:
+    """Stage target: the reproduction report (results/<profile>/report/)."""
+    input:
+        rules.reproduction_report.output,
+
+
+rule snapshots:
+    """docs/measured/<profile>_<name>: report.snapshot_files copied from results/, stamped."""
+    message:
+        "snapshots into docs/measured/"
+    input:
+        files=[f"{RESULTS}/{p}" for p in CFG["report"]["snapshot_files"].values()],
+    output:
+        files=[f"docs/measured/{PROFILE}_{n}" for n in CFG["report"]["snapshot_files"]],
+        manifest=f"docs/measured/{PROFILE}_MANIFEST.md",
+    log:
+        f"{LOGS}/report/snapshots.log",
+    params:
+        settings=as_json({"profile": PROFILE, "config_hash": config_hash(CFG),
+                          "files": CFG["report"]["snapshot_files"]}),
+    shell:
+        "python -m shearcal snapshots --settings {params.settings:q} --manifest {output.manifest} "
+        "--sources {input.files} --outputs {output.files} > {log} 2>&1"
