@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.shearcal-installed
 PLUGIN := $(VENV)/lib/shearcal/shearcal_granular.so
 CORES  ?= 2
 
-.PHONY: setup all test smoke lint clean-results
+.PHONY: setup all test smoke lint snapshots clean-results
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -31,6 +31,11 @@ test: setup
 
 smoke: setup
 	$(VENV)/bin/snakemake --cores $(CORES) all --configfile config/smoke.yaml
+
+# docs/measured/<profile>_*: the report.snapshot_files of results/<profile>/, stamped (rule snapshots);
+# builds whatever is missing first. PROFILE_ARGS: e.g. --configfile config/smoke.yaml
+snapshots: setup
+	$(VENV)/bin/snakemake --cores $(CORES) snapshots --forcerun snapshots $(PROFILE_ARGS)
 
 lint: setup
 	$(VENV)/bin/snakemake --lint
