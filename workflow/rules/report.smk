@@ -20,7 +20,7 @@ rule reproduction_report:
     params:
         settings=as_json(report_settings(CFG)),
         inputs=as_json(report_inputs(CFG, RESULTS)),
-        out_dir=f"{RESULTS}/report",
+        out_dir=lambda w, output: os.path.dirname(output.md),
     shell:
         "python -m shearcal report --settings {params.settings:q} --inputs {params.inputs:q} "
         "--out-dir {params.out_dir} > {log} 2>&1"
