@@ -175,6 +175,15 @@ def _packing_table(number: int, key: str, paper_key: str, fmt_key, paper: dict, 
             if number == 5:
                 cells += [_f(_num(r, "t_bc_at_paper_rate_s"), ".3g"), _f(e.get("t_bc", float("nan")), ".3g")]
             t.add(cells)
+    # our runs at settings the paper did not run: shown, with no paper value to judge them by
+    for r in [r for r in rows if not any(match(r, e) for e in paper[table])]:
+        cells = ["(no paper row)", r["run"]] + _mu_cells(t, r["run"], r, None, None, sigma) + [""]
+        for q, fmt in (("phi", ".4f"), ("C", ".3f")):
+            c = verdict(_num(r, q), _num(r, f"{q}_sem"), None, None, sigma, r.get("status", "ok"))
+            cells += [_pm(c.ours, c.ours_se, fmt), ""] + t.cell(f"{r['run']} {q}", c)
+        if number == 5:
+            cells += [_f(_num(r, "t_bc_at_paper_rate_s"), ".3g"), ""]
+        t.add(cells)
     return t
 
 
