@@ -64,3 +64,6 @@ calibration:                    # the paper's own HSS settings (hss.defaults abo
   base: {rolling_model: epsd, rolling_damping_eta_r: 0.3}
   numerics_source: the paper's HSS settings (section 4.1; dt beyond the validated range, see hss.defaults)
   numerics_predicted_mu_star_error: 0.01
+
+report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
+  snapshot_files: null

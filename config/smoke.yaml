@@ -103,3 +103,6 @@ convergence:
 runner:
   mpi_ranks: 1
   progress_every_s: 10
+
+report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
+  snapshot_files: null

@@ -338,7 +338,9 @@ def test_contact_network_is_the_runs_and_physical(smoke_tree):
     d_p = 5e-4
     # branch vectors from positions unwrapped across the tilted box = LAMMPS's image in contact
     assert (nets["branch_vector_mismatch"].values < 1e-3 * d_p).all()
-    assert (nets["dropped_contacts"].values == 0).all()
+    # a contact at the edge (dist within ~1e-7 m of d_p in pair/local) may read just longer than d_p from the
+    # end-of-step positions; the paper drops those: they must be a tiny share
+    assert (nets["dropped_contacts"].values <= 1e-3 * nets["contacts"].values).all()
     for k in range(nets.sizes["run"]):
         integral = float((nets["angle_pdf"].isel(run=k) * (2 * np.pi / nets.sizes["angle"])).sum("angle").min())
         assert integral == pytest.approx(1.0, abs=1e-9)

@@ -13,3 +13,6 @@ calibration:
   material: synthetic_smoke
   experiment: {file: data/experimental/synthetic_smoke/shear_test.yaml}
   sliding: {file: data/experimental/synthetic_smoke/sliding_test.csv}
+
+report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
+  snapshot_files: null

@@ -37,9 +37,10 @@ rule snapshots:
     message:
         "snapshots into docs/measured/"
     input:
-        files=[f"{RESULTS}/{p}" for p in CFG["report"]["snapshot_files"].values()],
+        # in the order of the names (the settings' JSON sorts them the same way)
+        files=[f"{RESULTS}/{p}" for _, p in sorted(CFG["report"]["snapshot_files"].items())],
     output:
-        files=[f"docs/measured/{PROFILE}_{n}" for n in CFG["report"]["snapshot_files"]],
+        files=[f"docs/measured/{PROFILE}_{n}" for n in sorted(CFG["report"]["snapshot_files"])],
         manifest=f"docs/measured/{PROFILE}_MANIFEST.md",
     log:
         f"{LOGS}/report/snapshots.log",

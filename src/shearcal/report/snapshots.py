@@ -24,10 +24,13 @@ def stamp_text(profile: str, config_hash: str, source: str, commit: str | None =
 
 def write_snapshots(profile: str, config_hash: str, files: dict[str, str], sources: list[Path], outputs: list[Path],
                     manifest: Path) -> list[dict]:
-    """Copy ``sources`` (results/<profile>/<files[name]>) to ``outputs`` (docs/measured/<profile>_<name>)."""
+    """Copy ``sources`` (results/<profile>/<files[name]>) to ``outputs`` (docs/measured/<profile>_<name>),
+    both in the order of the sorted names (as rule snapshots lists them)."""
     commit = git_commit()
     rows = []
-    for (name, rel), src, out in zip(files.items(), sources, outputs):
+    for (name, rel), src, out in zip(sorted(files.items()), sources, outputs, strict=True):
+        if Path(out).name != f"{profile}_{name}":
+            raise ValueError(f"snapshots: output {out} is not the copy of {name}")
         stamp = stamp_text(profile, config_hash, rel, commit)
         src, out = Path(src), Path(out)
         if out.suffix == ".md":
