@@ -294,3 +294,84 @@ def test_a_users_own_material_goes_through_the_same_dag(smoke_tree):
     # its runs are its own (its particles): named apart from the glass beads' by their folder
     with xr.open_dataset(next((smoke_tree / "results/synthetic_smoke/hss").glob("*/run.nc"))) as run:
         assert yaml.safe_load(run.attrs["config"])["material"]["diameter_m"] == 1.0e-3
+
+
+# ---- issue 14: the reproduction report, the HSS force networks, docs/measured snapshots ----------
+
+
+def test_report_lists_every_item_run_or_not_run(smoke_tree):
+    import csv
+
+    items = {r["item"]: r for r in csv.DictReader(open(smoke_tree / "results/smoke/report/items.csv"))}
+    expected = [f"Table {n}" for n in range(3, 9)] + [f"Fig. {n}" for n in range(7, 14)]
+    assert sorted(items) == sorted(expected)
+    for name, r in items.items():
+        assert r["status"].startswith(("run", "not run")), (name, r["status"])
+    # the stages of the smoke DAG are run; FT4 and wall friction (no rules yet) are not
+    for name in ("Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 7", "Fig. 8", "Fig. 9"):
+        assert items[name]["status"].startswith("run"), (name, items[name])
+    for name in ("Table 8", "Fig. 10", "Fig. 11", "Fig. 12", "Fig. 13"):
+        assert items[name]["status"].startswith("not run"), (name, items[name])
+    md = (smoke_tree / "results/smoke/report/reproduction.md").read_text()
+    for name in expected:
+        assert name in md
+    assert "config hash" in md and "commit" in md
+    # Table 6: our HSS cells have numbers, the shear-cell cells say not run
+    t6 = (smoke_tree / "results/smoke/report/table6.md").read_text()
+    assert "not run" in t6 and ("within" in t6 or "outside" in t6)
+
+
+def test_contact_network_is_the_runs_and_physical(smoke_tree):
+    nets = xr.open_dataset(smoke_tree / "results/smoke/networks/networks.nc")
+    assert (nets["status"].values == "ok").all()
+    assert sorted(nets["mu_r"].values.tolist()) == [0.0, 0.2]
+    for name in nets["run"].values:
+        ds = xr.open_dataset(smoke_tree / f"results/smoke/networks/{name}/contacts.nc")
+        for vname, var in ds.data_vars.items():
+            assert "units" in var.attrs and "long_name" in var.attrs, vname
+        assert int(ds["contact_count"].sum()) == ds.sizes["contact"] > 0
+        assert (ds["distance"].values < ds.attrs["diameter_m"]).all()
+        # the contacts the continuation holds are the run's packing: C = 2 contacts / N
+        run = xr.open_dataset(smoke_tree / f"results/smoke/hss/{name}/run.nc")
+        C = 2 * ds["contact_count"].values.mean() / ds.sizes["atom"]
+        assert C == pytest.approx(run.attrs["steady_coordination_mean"], rel=0.15)
+    d_p = 5e-4
+    # branch vectors from positions unwrapped across the tilted box = LAMMPS's image in contact
+    assert (nets["branch_vector_mismatch"].values < 1e-3 * d_p).all()
+    # a contact at the edge (dist within ~1e-7 m of d_p in pair/local) may read just longer than d_p from the
+    # end-of-step positions; the paper drops those: they must be a tiny share
+    assert (nets["dropped_contacts"].values <= 1e-3 * nets["contacts"].values).all()
+    for k in range(nets.sizes["run"]):
+        integral = float((nets["angle_pdf"].isel(run=k) * (2 * np.pi / nets.sizes["angle"])).sum("angle").min())
+        assert integral == pytest.approx(1.0, abs=1e-9)
+        # the strong network lies along the compression axis of v_x = gamma_dot z (-45 deg in xz)
+        assert float(nets["fabric_major_angle"].isel(run=k).sel(network="strong")) == pytest.approx(-45, abs=20)
+        a = nets["fabric_anisotropy"].isel(run=k)
+        assert float(a.sel(network="strong")) > float(a.sel(network="weak"))
+
+
+def test_html_report_captions_every_report_figure(smoke_tree):
+    out = subprocess.run([*SNAKEMAKE, "--report", "report14.html", "--configfile", "config/smoke.yaml"],
+                         cwd=smoke_tree, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, (out.stdout + out.stderr)[-3000:]
+    html = (smoke_tree / "report14.html").read_text()
+    for n in range(7, 14):
+        assert f"figure{n}.png" in html
+    for caption in ("Paper Fig. 8, HSS", "Paper Fig. 9, HSS half", "Report copy of Fig. 7", "Paper Fig. 13"):
+        assert caption in html, caption
+
+
+def test_snapshots_are_generated_and_stamped(smoke_tree):
+    files = "{reproduction.md: report/reproduction.md, figure8.png: report/figure8.png, trade.csv: convergence/trade.csv}"
+    out = subprocess.run([*SNAKEMAKE, "--cores", "1", "snapshots", "--configfile", "config/smoke.yaml",
+                          "--config", f"report={{snapshot_files: {files}}}"],
+                         cwd=smoke_tree, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, (out.stdout + out.stderr)[-3000:]
+    measured = smoke_tree / "docs/measured"
+    first = (measured / "smoke_reproduction.md").read_text().splitlines()[0]
+    assert first.startswith("<!-- generated by rule snapshots from results/smoke/report/reproduction.md: commit ")
+    assert "profile smoke, config hash " in first
+    assert (measured / "smoke_figure8.png").read_bytes() == (smoke_tree / "results/smoke/report/figure8.png").read_bytes()
+    manifest = (measured / "smoke_MANIFEST.md").read_text()
+    for name in ("smoke_reproduction.md", "smoke_figure8.png", "smoke_trade.csv"):
+        assert name in manifest
