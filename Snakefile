@@ -3,12 +3,14 @@
 #   snakemake --cores 2 all --configfile config/smoke.yaml            smoke overlay (CI-sized)
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 # Put targets BEFORE --configfile: it takes every word after it as a config file.
-# Stage targets: hss_runs, studies, trade, benchmarks, calibrate, sweep, networks, report (and all);
+# Stage targets: hss_runs, studies, trade, benchmarks, calibrate, sweep, networks, ft4, report (and all);
 # snapshots (docs/measured/, not in all: make snapshots). docs/architecture.md has the map.
 import os
 import sys
 
 from shearcal.hss.render import HSS_STAGES
+from shearcal.ft4.render import FT4_STAGES
+from shearcal.ft4.naming import FT4_RUN_WILDCARD, ft4_runs_by_name
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
 from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml, sweep_runs,
                                   recommended_settings, resolve_hss_run, study_run_names, uses_recommended)
@@ -17,7 +19,7 @@ from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TA
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
                                        report_inputs, report_settings,
-                                       hss_settings, load_workflow_config, study_settings, unreadable_outputs)
+                                       ft4_settings, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in
 # Snakemake's order by load_workflow_config, which reads and validates them itself.
@@ -44,6 +46,8 @@ HSS_RUN_LIST_ORDERED = [hss_run_name(resolve_hss_run(CFG, i)) for i in range(len
 HSS_RUN_LIST = sorted(set(HSS_RUN_LIST_ORDERED))
 # The runs whose contact network is dumped (networks.runs; each a run of the config)
 NETWORK_RUNS = sorted({hss_run_name(r) for r in network_runs(CFG)})
+# the FT4 cell runs (ft4.runs), by name
+FT4_RUNS = sorted(ft4_runs_by_name(CFG))
 REPORT_TABLE_NUMBERS = sorted(REPORT_TABLES)
 REPORT_FIGURE_NUMBERS = sorted(REPORT_FIGURES)
 
@@ -56,6 +60,7 @@ if _BAD:
 
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,
+    ft4run=FT4_RUN_WILDCARD,
     study=r"[A-Za-z0-9_]+",
     k=r"[0-9]+",
 
@@ -67,6 +72,7 @@ include: "workflow/rules/studies.smk"
 include: "workflow/rules/convergence.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/networks.smk"
+include: "workflow/rules/ft4.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -83,6 +89,7 @@ rule all:
         rules.calibrate.input,
         [f"{RESULTS}/calibration/numerics_check.md"] if CFG["convergence"]["knobs"] else [],
         rules.sweep.output,
+        rules.ft4.input,
         # the reproduction report (its inputs: every stage of this profile's plan, networks included)
         rules.reproduction_report.output,
         # a figure of every run the calibration's design proposed

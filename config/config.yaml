@@ -193,6 +193,54 @@ report:                         # the reproduction report (rule report) and docs
     calibration_map.png: calibration/map.png
     sweep.md: sweep/sweep.md
     figure7.png: sweep/figure7.png
+ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; Table 6, Figs. 9-12): see README
+  cells:                        # every length in particle diameters d_p (the paper: R_e 50, R_c 48, R_i 6)
+    small:                      # a scaled cell: R_e = 10 d_p, 2 d_p head-cup gap as in the paper; the
+      cup_radius_dp: 10.0       # bed under the blades deep enough (~20 d_p) for the cup and base walls
+      blade_tip_radius_dp: 8.0  # (mu_w = 0.1) to hold the bed still against the shear
+      blade_root_radius_dp: 1.2 # R_i / R_e as the paper's 3 / 25
+      blade_height_dp: 4.0      # not given by the paper; the sensitivity is a run of its own (below)
+      blade_count: 18
+      head_particle_diameter_dp: 1.0
+      head_particle_spacing_dp: 0.6   # overlapping head spheres: no bed particle passes a blade
+      bed_height_dp: 34.0       # the loose fill to the head disc; consolidated ~25 d_p
+  defaults:
+    cell_name: small
+    loading: paper              # paper: head at a fixed height, base servo; instrument: the head's stress held
+    engine: plugin
+    rolling_model: epsd
+    rolling_damping_eta_r: 0.3
+    sliding_friction: 0.25
+    rolling_friction: 0.0
+    wall_friction: 0.1          # cup and base during shear (0 while consolidating), the paper's mu_w
+    normal_stress_Pa: 5000.0    # the paper's I ~ 3e-4 at 3 RPM fits ~5 kPa; the HSS runs' pressure
+    inertial_number: 3.0e-3     # through eq. 29 (band height below): the HSS studies' base rate
+    shear_band_height_dp: 10.0  # eq. 29's H (the paper: ~10 d_p)
+    rotation_deg: 60.0          # head rotation simulated
+    discard_deg: 20.0           # the start-up left out (the paper: 2 s of 7)
+    snapshots: 10               # snapshots of the steady window for the local method and networks
+    timestep_fraction: 0.25     # of the Rayleigh time (the HSS studies' recommended numerics)
+    fill_spacing_dp: 1.03       # simple-cubic fill with jitter (phi ~ 0.45)
+    seed: 4242
+    servo_fast_strain_rate: 10.0   # base speed while the loose bed compacts [1/s x bed height]
+    servo_strain_rate: 1.5      # proportional servo gain at full error [1/s x bed height]
+    consolidate_chunk_steps: 5000
+    consolidate_max_chunks: 60
+    stress_settle_tolerance: 0.02
+    settle_speed_m_s: 0.015     # consolidation ends when the rms bed speed is below this
+    gravity_m_s2: 9.81
+    leak_fraction_bound: 0.02   # bed particles above the head disc, as a fraction of the bed
+    shear_zone_dp: [0.0, 5.0]   # the local method's z band: 0-5 d_p below the blades' lower edge
+    coarse_graining_cell_dp: 3.2   # the paper's converged cell size
+    flow_near_depth_dp: [1.0, 4.0]
+    flow_far_depth_dp: 10.0
+    torque_balance_tolerance: 0.05
+  runs:                         # Table 6's three pairs, and the checks
+    - {sliding_friction: 0.45, rolling_friction: 0.15}
+    - {sliding_friction: 0.25, rolling_friction: 0.20}
+    - {sliding_friction: 0.25, rolling_friction: 0.0}
+    - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
+  table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
 benchmark:                      # engine speed (rule benchmark_engines): quote only from a quiet machine
   strain: 0.05
   repeats: 3                    # packings per case: the scaling of 2 ranks varies by a few % between them

@@ -282,6 +282,46 @@ properties:
         additionalProperties: {type: string, pattern: "^[A-Za-z0-9_][A-Za-z0-9_./-]*$"}
         propertyNames: {pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]*$"}
 
+  ft4:
+    type: object
+    additionalProperties: false
+    description: >
+      The FT4 shear cell (rule ft4_run per run, ft4_table for Table 6 and Figs. 9-12): bladed
+      head of spheres, smooth cup and base walls, consolidation then shear. Absent: the stage
+      is left out (the report says "not run").
+    required: [cells, defaults, runs]
+    properties:
+      cells:
+        type: object
+        description: "named cell geometries, every length in particle diameters d_p"
+        minProperties: 1
+        propertyNames: {pattern: "^[a-z0-9]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [cup_radius_dp, blade_tip_radius_dp, blade_root_radius_dp, blade_height_dp, blade_count,
+                     head_particle_diameter_dp, head_particle_spacing_dp, bed_height_dp]
+          properties:
+            cup_radius_dp: {type: number, minimum: 3, maximum: 500, description: "cup radius R_e [d_p] (paper: 50)"}
+            blade_tip_radius_dp: {type: number, minimum: 2, maximum: 500, description: "blade tip radius R_c [d_p] (paper: 48)"}
+            blade_root_radius_dp: {type: number, minimum: 0, maximum: 500, description: "blade root radius R_i [d_p] (paper: 6)"}
+            blade_height_dp: {type: number, minimum: 0.5, maximum: 200, description: "blade span below the head disc [d_p]"}
+            blade_count: {type: integer, minimum: 1, maximum: 72, description: "radial blades [1] (paper: 18)"}
+            head_particle_diameter_dp: {type: number, minimum: 0.2, maximum: 2, description: "head sphere diameter [d_p]"}
+            head_particle_spacing_dp: {type: number, minimum: 0.1, maximum: 2, description: "head sphere spacing [d_p], at most their diameter"}
+            bed_height_dp: {type: number, minimum: 5, maximum: 1000, description: "loose fill height up to the head disc [d_p]"}
+      defaults: {$ref: "#/$defs/ft4_run"}
+      runs:
+        type: array
+        minItems: 1
+        description: "runs: overrides of ft4.defaults (a tag tells apart runs whose physics names agree)"
+        items: {$ref: "#/$defs/ft4_run_override"}
+      table_pairs:
+        type: array
+        default: []
+        description: "(mu, mu_r) pairs of Table 6, each matched to the first ok run of the default cell and loading"
+        items: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 2, maxItems: 2}
+
   benchmark:
     type: object
     additionalProperties: false
@@ -492,3 +532,52 @@ $defs:
     type: object
     additionalProperties: false
     properties: *hss_run_props
+  ft4_run_props: &ft4_run_props
+    cell_name: {type: string, pattern: "^[a-z0-9]+$", description: "a key of ft4.cells"}
+    cell_overrides: {type: object, description: "lengths of the cell changed for this run only (with a tag)"}
+    tag: {type: string, pattern: "^[A-Za-z0-9-]+$", description: "appended to the run name (__tag)"}
+    loading: {enum: [paper, instrument], description: "paper: head fixed, base servo on the base stress; instrument: on the head stress"}
+    engine: {enum: [plugin], description: "the plugin (its per-contact force vectors feed the local method)"}
+    rolling_model: {enum: [none, cdt, epsd, epsd2]}
+    rolling_damping_eta_r: {type: number, minimum: 0, maximum: 1, description: "eta_r [1]"}
+    sliding_friction: {type: number, minimum: 0, maximum: 10, description: "mu [1]"}
+    rolling_friction: {type: number, minimum: 0, maximum: 1, description: "mu_r [1]"}
+    wall_friction: {type: number, minimum: 0, maximum: 10, description: "cup and base friction during shear mu_w [1]"}
+    youngs_modulus_Pa: {type: number, minimum: 1.0e+5, maximum: 1.0e+12, description: "E [Pa] (default: material's)"}
+    normal_stress_Pa: {type: number, exclusiveMinimum: 0, maximum: 1.0e+7, description: "normal stress held by the servo [Pa]"}
+    inertial_number: {type: number, exclusiveMinimum: 0, maximum: 1, description: "eq. 27 I through eq. 29's shear rate [1]"}
+    omega_rpm: {type: [number, "null"], exclusiveMinimum: 0, maximum: 10000, description: "head speed [RPM], instead of inertial_number"}
+    shear_band_height_dp: {type: number, exclusiveMinimum: 0, maximum: 100, description: "eq. 29's band height H [d_p]"}
+    rotation_deg: {type: number, exclusiveMinimum: 0, maximum: 3600, description: "head rotation simulated [deg]"}
+    discard_deg: {type: number, minimum: 0, maximum: 3600, description: "start-up rotation left out [deg], below rotation_deg"}
+    snapshots: {type: integer, minimum: 1, maximum: 1000, description: "steady-window snapshots [1]"}
+    timestep_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: "time step over the Rayleigh time [1]"}
+    fill_spacing_dp: {type: number, minimum: 1.0, maximum: 2.0, description: "lattice spacing of the loose fill [d_p]"}
+    seed: {type: integer, minimum: 1, maximum: 900000000}
+    servo_fast_strain_rate: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "base speed while compacting [1/s x bed height]"}
+    servo_strain_rate: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "servo gain at full error [1/s x bed height]"}
+    consolidate_chunk_steps: {type: integer, minimum: 10, maximum: 10000000}
+    consolidate_max_chunks: {type: integer, minimum: 1, maximum: 100000}
+    stress_settle_tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: "|s/sigma - 1| that ends consolidation [1]"}
+    settle_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 10, description: "rms bed speed that ends consolidation [m/s]"}
+    gravity_m_s2: {type: number, minimum: 0, maximum: 100, description: "gravity [m/s^2]"}
+    leak_fraction_bound: {type: number, minimum: 0, maximum: 1, description: "bed fraction above the head disc that fails a run [1]"}
+    shear_zone_dp: {type: array, items: {type: number, minimum: 0, maximum: 100}, minItems: 2, maxItems: 2, description: "local method's band below the blades [d_p]"}
+    coarse_graining_cell_dp: {type: number, minimum: 0.5, maximum: 20, description: "coarse-graining cell size [d_p] (paper: 3.2)"}
+    flow_near_depth_dp: {type: array, items: {type: number, minimum: 0, maximum: 100}, minItems: 2, maxItems: 2, description: "flow-state near layer below the blades [d_p]"}
+    flow_far_depth_dp: {type: number, minimum: 0, maximum: 1000, description: "flow-state far layer: deeper than this below the blades [d_p]"}
+    torque_balance_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1, description: "|head + cup + base torque| / |head torque| that marks a run unstable [1]"}
+  ft4_run:
+    type: object
+    additionalProperties: false
+    required: [cell_name, loading, engine, rolling_model, rolling_damping_eta_r, sliding_friction, rolling_friction,
+               wall_friction, normal_stress_Pa, inertial_number, shear_band_height_dp, rotation_deg, discard_deg,
+               snapshots, timestep_fraction, fill_spacing_dp, seed, servo_fast_strain_rate, servo_strain_rate,
+               consolidate_chunk_steps, consolidate_max_chunks, stress_settle_tolerance, settle_speed_m_s,
+               gravity_m_s2, leak_fraction_bound, shear_zone_dp, coarse_graining_cell_dp, flow_near_depth_dp,
+               flow_far_depth_dp, torque_balance_tolerance]
+    properties: *ft4_run_props
+  ft4_run_override:
+    type: object
+    additionalProperties: false
+    properties: *ft4_run_props

@@ -106,3 +106,31 @@ runner:
 
 report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
   snapshot_files: null
+ft4:                            # a tiny cell (R_e = 5 d_p): every FT4 output in seconds, not physics-grade
+  cells:
+    small: null
+    tiny:
+      cup_radius_dp: 5.0
+      blade_tip_radius_dp: 4.0
+      blade_root_radius_dp: 0.6
+      blade_height_dp: 2.0
+      blade_count: 9
+      head_particle_diameter_dp: 1.0
+      head_particle_spacing_dp: 0.6
+      bed_height_dp: 14.0
+  defaults:
+    cell_name: tiny
+    inertial_number: 1.0e-2
+    shear_band_height_dp: 3.0
+    rotation_deg: 30.0
+    discard_deg: 10.0
+    snapshots: 4
+    consolidate_chunk_steps: 2000
+    shear_zone_dp: [0.0, 2.0]
+    coarse_graining_cell_dp: 1.5
+    flow_near_depth_dp: [0.5, 2.0]
+    flow_far_depth_dp: 4.0
+  runs:                         # a wall that holds the bed (mu_w = 0.3) and one that cannot (mu_w = 0)
+    - {sliding_friction: 0.25, rolling_friction: 0.0, wall_friction: 0.3}
+    - {sliding_friction: 0.25, rolling_friction: 0.0, wall_friction: 0.0}
+  table_pairs: [[0.25, 0.0]]

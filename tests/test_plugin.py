@@ -549,21 +549,22 @@ comm_modify vel yes
 
 def test_pair_local_contact_data_reproduce_the_virial_pressure(tmp_path, plugin_so, packing_data):
     """Per-contact output (compute pair/local through single()): normal force p1, tangential
-    force magnitude p2, rolling torque p3, overlap p4, with the branch vector. With F_t normal
-    to the branch vector, Tr(sigma) V = sum over contacts of |l| F_n, the trace of the virial
-    that compute pressure gets from the force loop: the two must agree to round-off."""
+    force magnitude p2, rolling torque p3, overlap p4, the force vector on i p5-p7, with the
+    branch vector. With F_t normal to the branch vector, Tr(sigma) V = sum over contacts of
+    |l| F_n, the trace of the virial that compute pressure gets from the force loop, and the
+    whole tensor is sum l (x) F: both must agree to round-off."""
     # No dashpots (e = 1, no tangential damping, eta_r = 0): single() sees the end-of-step
     # velocities, the force loop the half-step ones, so only the elastic law is comparable to
     # round-off; and the limits below then hold exactly, contact by contact.
     script = shear_script(packing_data, f"pair_style granular/paper tangential_damping no\n"
                           f"pair_coeff * * {E_MOD} {NU} 1.0 0.5 0.1 0.0 epsd", 600, "state.txt", plugin_so)
     script += """
-compute pl all pair/local dist dx dy dz p1 p2 p3 p4
+compute pl all pair/local dist dx dy dz p1 p2 p3 p4 p5 p6 p7
 compute prs all pressure NULL virial
 variable ptr equal c_prs[1]+c_prs[2]+c_prs[3]
-dump dl all local 1 contacts.txt c_pl[1] c_pl[2] c_pl[3] c_pl[4] c_pl[5] c_pl[6] c_pl[7] c_pl[8]
+dump dl all local 1 contacts.txt c_pl[1] c_pl[2] c_pl[3] c_pl[4] c_pl[5] c_pl[6] c_pl[7] c_pl[8] c_pl[9] c_pl[10] c_pl[11]
 dump_modify dl format float %.17g
-fix out all print 1 "$(v_ptr:%.17g) $(vol:%.17g)" file p.txt screen no
+fix out all print 1 "$(v_ptr:%.17g) $(vol:%.17g) $(c_prs[1]:%.17g) $(c_prs[2]:%.17g) $(c_prs[3]:%.17g) $(c_prs[4]:%.17g) $(c_prs[5]:%.17g) $(c_prs[6]:%.17g)" file p.txt screen no
 run 1
 """
     run_lmp(tmp_path, script)
@@ -571,7 +572,7 @@ run 1
     lines = (tmp_path / "contacts.txt").read_text().splitlines()
     last = max(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ENTRIES"))
     c = np.array([[float(v) for v in ln.split()] for ln in lines[last + 1:]])
-    ptr, vol = np.loadtxt(tmp_path / "p.txt", ndmin=2)[-1]
+    ptr, vol, *tensor = np.loadtxt(tmp_path / "p.txt", ndmin=2)[-1]
     touching = c[:, 7] > 0  # overlap p4 > 0 (pair/local also lists near, non-touching pairs)
     assert touching.sum() > 30
     dist, branch, fn, ft, mr = c[:, 0], c[:, 1:4], c[:, 4], c[:, 5], c[:, 6]
@@ -584,6 +585,17 @@ run 1
     assert (ft[touching] >= 0.5 * fcrit * (1 - 1e-9)).any()  # some contacts do slide
     trace = np.sum(dist * fn) / vol
     assert trace == pytest.approx(ptr, rel=1e-9)
+    # the force vector: its normal part is fn along the branch, its tangential part ft
+    force = c[:, 8:11]
+    unit = branch / dist[:, None]
+    along = np.sum(force * unit, axis=1)
+    assert np.allclose(along[touching], fn[touching], rtol=1e-9, atol=1e-12 * np.abs(fn).max())
+    tangential = np.linalg.norm(force - along[:, None] * unit, axis=1)
+    assert np.allclose(tangential[touching], ft[touching], rtol=1e-7, atol=1e-9 * np.abs(fn).max())
+    # and the whole virial tensor (xx yy zz xy xz yz) is sum l (x) F over contacts / V
+    virial = np.einsum("ci,cj->ij", branch, force) / vol
+    ours = [virial[0, 0], virial[1, 1], virial[2, 2], virial[0, 1], virial[0, 2], virial[1, 2]]
+    assert np.allclose(ours, tensor, rtol=1e-9, atol=1e-9 * abs(ptr))
 
 
 def test_global_virial_is_bitwise_that_of_ev_tally(tmp_path, plugin_so, packing_data):

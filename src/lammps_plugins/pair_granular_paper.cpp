@@ -38,7 +38,7 @@ constexpr int NV = FixPaperHistory::NVAL;
 PairGranularPaper::PairGranularPaper(LAMMPS *lmp) : Pair(lmp)
 {
   single_enable = 1;
-  single_extra = 4;
+  single_extra = 7;  // fn, |F_t|, |M_r|, delta, and the force on i (fx, fy, fz)
   svector = new double[single_extra];
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;
@@ -847,6 +847,9 @@ double PairGranularPaper::single(int i, int j, int itype, int jtype, double rsq,
   svector[1] = sqrt(o.fs2);
   svector[2] = sqrt(o.M2);
   svector[3] = o.delta;
+  svector[4] = o.fx;
+  svector[5] = o.fy;
+  svector[6] = o.fz;
   fforce = o.fn / sqrt(rsq);
   return 0.0;
 }

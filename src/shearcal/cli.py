@@ -44,6 +44,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="run.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
+    p = sub.add_parser("ft4-run", help="run one FT4 shear-cell simulation: run.nc")
+    _add_settings(p)
+    p.add_argument("--run", required=True, help="FT4 run name")
+    p.add_argument("--out", required=True, help="run.nc to write")
+    p.add_argument("--log", required=True, help="LAMMPS log file")
+    p.add_argument("--ranks", type=int, default=1)
+    p = sub.add_parser("ft4-table", help="Table 6 (torque and local mu* beside HSS) and Figs. 9-12 from FT4 run.nc files")
+    _add_settings(p)
+    p.add_argument("--hss-summary", required=True, help="hss/summary.nc (the HSS column)")
+    for opt in ("--out-nc", "--out-md", "--out-fig9", "--out-fig10", "--out-fig11", "--out-fig12"):
+        p.add_argument(opt, required=True)
+    p.add_argument("runs", nargs="+")
     p = sub.add_parser("network-contacts", help="contact dumps of a finished HSS run (a continuation): contacts.nc")
     _add_settings(p)
     p.add_argument("--run", required=True, help="HSS run name")
@@ -151,6 +163,16 @@ def main(argv: list[str] | None = None) -> int:
 
             settings = _settings(args, lambda cfg: settings_for(cfg, args.run))
             run_hss(settings, args.run, Path(args.out), Path(args.log), args.ranks)
+        elif args.command == "ft4-run":
+            from shearcal.ft4.run import run_ft4
+
+            run_ft4(_settings(args, lambda c: {}), args.run, Path(args.out), Path(args.log), args.ranks)
+        elif args.command == "ft4-table":
+            from shearcal.ft4.stage import write_table6
+
+            settings = _settings(args, lambda c: {"ft4": c["ft4"]})
+            write_table6(settings, [Path(r) for r in args.runs], Path(args.hss_summary), Path(args.out_nc),
+                         Path(args.out_md), {n: Path(getattr(args, f"out_fig{n}")) for n in (9, 10, 11, 12)})
         elif args.command == "network-contacts":
             from shearcal.hss.contacts import run_network_contacts
             from shearcal.core.config import find_hss_run

@@ -16,6 +16,7 @@ import os
 from shearcal.core.atomic import netcdf_is_readable
 from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
 from shearcal.core.runner import PROGRESS_ENV
+from shearcal.ft4.naming import ft4_runs_by_name
 
 # runner keys that change a run's LAMMPS input or its status (its rerun trigger); the others
 # (ranks, progress cadence) change neither the physics nor the verdict
@@ -31,6 +32,7 @@ def load_workflow_config(workflow) -> dict:
     try:
         config = load_config(*settings.configfiles, overrides=dict(settings.config or {}))
         hss_runs_by_name(config)
+        ft4_runs_by_name(config)
     except ConfigError as exc:
         raise SystemExit(f"shearcal: {exc}") from None
     # how often a job prints progress is display, not physics: it travels in the environment
@@ -63,6 +65,24 @@ def calibration_settings_of(config: dict) -> dict:
     """The calibration's and the sweep's jobs: the measurements, the design and the runs' base."""
     return {**_common(config), "profile": config["profile"], "hss": {"defaults": config["hss"]["defaults"]},
             "calibration": config["calibration"], "sweep": config.get("sweep") or {}}
+
+
+def ft4_settings(config: dict, name: str) -> dict:
+    """What an FT4 run computes from: its run (cell resolved), the material, the contact law."""
+    return {**_common(config), "run": ft4_runs_by_name(config)[name]}
+
+
+def ft4_table_settings(config: dict) -> dict:
+    """The FT4 table's job: which runs make Table 6, and the experiment's mu* for Fig. 11."""
+    ft4 = config["ft4"]
+    out = {"ft4": {"defaults": ft4["defaults"], "table_pairs": ft4.get("table_pairs") or []}}
+    cal = config.get("calibration") or {}
+    if cal.get("experiment"):
+        from shearcal.calibration.experiment import read_measurements
+
+        m = read_measurements(cal)
+        out["mu_star_exp"] = [m.mu_star, m.mu_star_pm]
+    return out
 
 
 def network_settings(config: dict, run: dict) -> dict:

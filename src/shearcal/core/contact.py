@@ -157,3 +157,22 @@ def pair_coeff(
         elif rolling_model != "none":
             raise ValueError(f"rolling model '{rolling_model}' needs engine plugin")
     return f"pair_coeff {types} {normal} {damping} {tangential}{rolling}"
+
+
+def wall_model(material: Material, wall_friction: float, tangential_damping: str = "paper") -> str:
+    """The ``fix wall/gran/region ... granular`` model of a smooth wall with friction mu_w.
+
+    The wall has the particle's E and nu (LAMMPS mixes them as for two particles), r* = r_p and
+    m* = m_p: native LAMMPS Hertz-Mindlin with the same damping mapping as the bed's native law
+    (module docstring); no rolling resistance at the walls. With the plugin engine the bed's
+    law is the plugin's and the walls' is this one: LAMMPS clips the total tangential force at
+    mu_w F_n and keeps the dashpot while sliding (the plugin drops it), which matters only
+    while a contact slides.
+    """
+    normal = f"hertz/material {material.youngs_modulus:.10g} {material.restitution:.10g} {material.poisson:.10g}"
+    if wall_friction == 0.0:
+        tangential = "tangential linear_nohistory 0.0 0.0"
+    else:
+        x_gamma_t = tangential_damping_ratio(material) if tangential_damping == "paper" else 0.0
+        tangential = f"tangential mindlin NULL {x_gamma_t:.10g} {wall_friction:.10g}"
+    return f"{normal} damping coeff_restitution {tangential}"

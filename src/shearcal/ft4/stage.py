@@ -1,0 +1,233 @@
+"""The FT4 stage's gathering job: Table 6 (torque and local mu* beside HSS) and Figs. 9-12.
+
+``table6.nc`` follows the report's contract (docs/architecture.md): dimension ``pair`` with
+``mu``, ``mu_r``, ``mu_star_torque(_sem)``, ``mu_star_local(_sem)`` and ``status``. A run whose
+status is not ``ok`` (``rigid_rotation``, ``head_slip``, ``unstable``, ``failed``) keeps its row
+with its status and NaN, never a number. ``table6.md`` lists every run of the stage with its
+cost, loading scheme and the diagnostics that explain the torque method's gap to HSS.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from shearcal.core import atomic  # noqa: E402
+from shearcal.core.provenance import provenance_attrs  # noqa: E402
+
+
+def _runs(paths: list[Path]) -> list[dict]:
+    rows = []
+    for p in paths:
+        with xr.open_dataset(p) as ds:
+            ds = ds.load()
+        run = json.loads(ds.attrs["run_parameters"])
+        ok = ds.attrs["status"] == "ok"
+        a = ds.attrs
+
+        def val(key):
+            return float(a[key]) if ok and key in a else math.nan
+
+        rows.append({
+            "name": a["run_name"], "ds": ds, "run": run, "status": a["status"], "reason": a.get("status_reason", ""),
+            "mu": run["sliding_friction"], "mu_r": run["rolling_friction"], "loading": run["loading"],
+            "cell": run["cell_name"], "muw": run["wall_friction"],
+            "torque": val("torque_method_mu_star_mean"), "torque_sem": val("torque_method_mu_star_sem"),
+            "torque_cup_area": val("torque_method_cup_area_mu_star_mean"),
+            "local": val("local_method_mu_star"), "local_sem": val("local_method_mu_star_sem"),
+            "head_to_base": float(a.get("head_to_base_stress_ratio", math.nan)),
+            "cup_load": float(a.get("cup_wall_load_fraction", math.nan)),
+            "lid_load": float(a.get("lid_load_fraction", math.nan)),
+            "balance": float(a.get("torque_balance_error", math.nan)),
+            "flow": a.get("flow_state", ""), "corot_far": float(a.get("flow_corotation_far", math.nan)),
+            "cpu_h": float(a.get("cpu_time_s", math.nan)) / 3600.0, "wall_s": float(a.get("wall_time_s", math.nan)),
+            "rate": float(a.get("atom_steps_per_second", math.nan)),
+        })
+    return rows
+
+
+def _hss(summary: Path) -> dict:
+    """HSS mu* (both normalisations) by (mu, mu_r), from hss/summary.nc's ok rows."""
+    out = {}
+    with xr.open_dataset(summary) as ds:
+        for k in range(ds.sizes.get("run", 0)):
+            row = ds.isel(run=k)
+            if str(row["status"].values) != "ok" or str(row["engine"].values) != "plugin":
+                continue
+            key = (round(float(row["sliding_friction"]), 6), round(float(row["rolling_friction"]), 6))
+            out.setdefault(key, (float(row["mu_star_mean"]), float(row["mu_star_zz_mean"])))
+    return out
+
+
+def table6_dataset(ft4: dict, rows: list[dict]) -> xr.Dataset:
+    """The contract's table: the first run of each pair on the default cell and loading."""
+    d = ft4["defaults"]
+    pairs = ft4.get("table_pairs") or sorted({(r["mu"], r["mu_r"]) for r in rows})
+    chosen = []
+    for mu, mu_r in pairs:
+        match = [r for r in rows if abs(r["mu"] - mu) < 1e-9 and abs(r["mu_r"] - mu_r) < 1e-9
+                 and r["cell"] == d["cell_name"] and r["loading"] == d["loading"] and not r["run"].get("tag")]
+        chosen.append(match[0] if match else None)
+
+    def col(key, units, long_name):
+        return ("pair", np.array([r[key] if r else math.nan for r in chosen], dtype=float),
+                {"units": units, "long_name": long_name})
+
+    ds = xr.Dataset(
+        {
+            "mu": ("pair", np.array([p[0] for p in pairs], dtype=float), {"units": "1", "long_name": "sliding friction mu"}),
+            "mu_r": ("pair", np.array([p[1] for p in pairs], dtype=float), {"units": "1", "long_name": "rolling friction mu_r"}),
+            "mu_star_torque": col("torque", "1", "bulk friction by the torque method (eqs 30-32: tau over the disc R_c, sigma = F_base / pi R_c^2)"),
+            "mu_star_torque_sem": col("torque_sem", "1", "standard error of mu_star_torque (blocked)"),
+            "mu_star_local": col("local", "1", "bulk friction by the local method (<tau_theta_z>/<P_local>, radial mean beyond R_i)"),
+            "mu_star_local_sem": col("local_sem", "1", "standard error of mu_star_local (blocked)"),
+            "status": ("pair", np.array([r["status"] if r else "not run" for r in chosen], dtype=object),
+                       {"long_name": "run status (ok, rigid_rotation, head_slip, unstable, failed, not run)"}),
+            "run": ("pair", np.array([r["name"] if r else "" for r in chosen], dtype=object), {"long_name": "FT4 run name"}),
+        },
+        coords={"pair": ("pair", np.arange(len(pairs)), {"long_name": "index of the (mu, mu_r) pair"})},
+        attrs={"title": "shearcal FT4 shear cell: Table 6", **provenance_attrs()},
+    )
+    return ds
+
+
+def _f(x, nd=3) -> str:
+    return "" if not math.isfinite(x) else f"{x:.{nd}f}"
+
+
+def table6_markdown(rows: list[dict], hss: dict) -> str:
+    head = ("| run | loading | mu | mu_r | mu_w | status | torque mu* (R_c area, eq 30) | SE | torque mu* (R_e area) | "
+            "local mu* | SE | HSS tau/P | HSS tau/sigma_zz | sigma_head/sigma_base | cup wall load / base | "
+            "lid load / base | torque balance | bed co-rotation (far) | CPU [h] | atom-steps/s |")
+    lines = ["# FT4 shear cell: bulk friction by the torque and local methods (Table 6)", "",
+             "Torque method: eqs 30-32 (tau = 3 M / (2 pi R_c^3), sigma = F / (pi R_c^2), F the base force "
+             "in the paper's loading, the head's in the instrument's). Local method: coarse-grained "
+             "<tau_theta_z>/<P_local> in the shear zone under the blades, averaged over rho beyond R_i. "
+             "A run that is not ok carries no mu*.", "", head, "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        h = hss.get((round(r["mu"], 6), round(r["mu_r"], 6)), (math.nan, math.nan))
+        status = r["status"] + (f" ({r['reason']})" if r["status"] != "ok" and r["reason"] else "")
+        lines.append(
+            f"| {r['name']} | {r['loading']} | {r['mu']:.2f} | {r['mu_r']:.2f} | {r['muw']:.2f} | {status} | "
+            f"{_f(r['torque'])} | {_f(r['torque_sem'], 4)} | {_f(r['torque_cup_area'])} | {_f(r['local'])} | "
+            f"{_f(r['local_sem'], 4)} | {_f(h[0])} | {_f(h[1])} | {_f(r['head_to_base'])} | {_f(r['cup_load'])} | "
+            f"{_f(r['lid_load'])} | {_f(r['balance'], 4)} | {_f(r['corot_far'])} | {_f(r['cpu_h'], 3)} | "
+            f"{r['rate']:.3g} |")
+    return "\n".join(lines) + "\n"
+
+
+def _label(r: dict) -> str:
+    return f"({r['mu']:.2f}, {r['mu_r']:.2f}) {r['loading']}"
+
+
+def _ok(rows):
+    return [r for r in rows if r["status"] == "ok"]
+
+
+def _empty(ax, text="no run of this stage is ok"):
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes)
+
+
+def figure9(rows: list[dict], path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(3.5, 3.0), constrained_layout=True)
+    for r in _ok(rows):
+        if "force_pdf" in r["ds"]:
+            ax.loglog(r["ds"]["force_bin"], r["ds"]["force_pdf"], marker=".", label=_label(r))
+    ax.set_xlabel(r"$|F|/\langle F\rangle$ [1]")
+    ax.set_ylabel("PDF [1]")
+    ax.set_title("Contact forces, cell shear zone", fontsize=9)
+    if ax.lines:
+        ax.legend(fontsize=6)
+    else:
+        _empty(ax)
+    atomic.save_figure(fig, path)
+    plt.close(fig)
+
+
+def figure10(rows: list[dict], path: Path) -> None:
+    ok = _ok(rows)[:3] or rows[:1]
+    planes = [("theta_z", r"$\theta$-$z$"), ("theta_rho", r"$\theta$-$\rho$"), ("rho_z", r"$\rho$-$z$")]
+    fig, axes = plt.subplots(len(ok), 3, subplot_kw={"projection": "polar"}, figsize=(7.0, 2.3 * len(ok)),
+                             squeeze=False, constrained_layout=True)
+    for i, r in enumerate(ok):
+        for j, (plane, label) in enumerate(planes):
+            ax = axes[i, j]
+            key = f"branch_pdf_{plane}_strong"
+            if r["status"] == "ok" and key in r["ds"]:
+                angle = r["ds"]["angle_bin"].values
+                for part, style in (("strong", "-"), ("weak", "--")):
+                    ax.plot(np.append(angle, angle[0]), np.append(r["ds"][f"branch_pdf_{plane}_{part}"].values,
+                                                                  r["ds"][f"branch_pdf_{plane}_{part}"].values[0]),
+                            style, label=part)
+                ax.plot(np.linspace(-np.pi, np.pi, 100), np.full(100, 1 / (2 * np.pi)), ":", color="grey", lw=0.8)
+            ax.set_title(f"{_label(r)}\n{label}", fontsize=7)
+            ax.tick_params(labelsize=5)
+    axes[0, 0].legend(fontsize=6, loc="lower left")
+    fig.suptitle("Branch-vector PDFs [1/rad] in the shear zone (dotted: isotropic)", fontsize=8)
+    atomic.save_figure(fig, path)
+    plt.close(fig)
+
+
+def figure11(rows: list[dict], path: Path, mu_star_exp: tuple[float, float] | None) -> None:
+    fig, ax = plt.subplots(figsize=(3.5, 3.0), constrained_layout=True)
+    for r in _ok(rows):
+        if "local_friction" in r["ds"]:
+            ax.plot(r["ds"]["rho_star"], r["ds"]["local_friction"], marker="o", ms=3, label=_label(r))
+    if mu_star_exp:
+        m, pm = mu_star_exp
+        ax.axhspan(m - pm, m + pm, color="grey", alpha=0.3, label=r"$\mu^*_{exp}$")
+    ax.set_xlabel(r"$\rho^* = \rho / R_e$ [1]")
+    ax.set_ylabel(r"$\langle\tau_{\theta z}\rangle / \langle P_{local}\rangle$ [1]")
+    ax.set_xlim(0, 1)
+    if len(ax.lines):
+        ax.legend(fontsize=6)
+    else:
+        _empty(ax)
+    atomic.save_figure(fig, path)
+    plt.close(fig)
+
+
+def figure12(rows: list[dict], path: Path) -> None:
+    fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0), constrained_layout=True)
+    for r in rows:
+        ds = r["ds"]
+        if "coordination_number" not in ds:
+            continue
+        style = "-o" if r["status"] == "ok" else ":x"
+        a.plot(ds["rho_star"], ds["coordination_number"], style, ms=3, label=f"{_label(r)} {r['status']}")
+        b.plot(ds["rho_star"], ds["velocity_theta_normalised"], style, ms=3, label=f"{_label(r)} {r['status']}")
+    a.set_xlabel(r"$\rho^*$ [1]")
+    a.set_ylabel(r"$\langle C\rangle$ [1]")
+    b.set_xlabel(r"$\rho^*$ [1]")
+    b.set_ylabel(r"$\langle U_\theta\rangle / (\Omega R_c)$ [1]")
+    for ax in (a, b):
+        ax.set_xlim(0, 1)
+    if a.lines:
+        b.legend(fontsize=6)
+    else:
+        _empty(a, "no profile")
+    atomic.save_figure(fig, path)
+    plt.close(fig)
+
+
+def write_table6(settings: dict, runs: list[Path], hss_summary: Path, out_nc: Path, out_md: Path,
+                 figures: dict[int, Path]) -> xr.Dataset:
+    rows = _runs(runs)
+    hss = _hss(hss_summary)
+    ds = table6_dataset(settings["ft4"], rows)
+    atomic.write_netcdf(ds, out_nc)
+    atomic.write_text(out_md, table6_markdown(rows, hss))
+    exp = settings.get("mu_star_exp")
+    figure9(rows, figures[9])
+    figure10(rows, figures[10])
+    figure11(rows, figures[11], tuple(exp) if exp else None)
+    figure12(rows, figures[12])
+    return ds
