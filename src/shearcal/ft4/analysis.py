@@ -61,6 +61,7 @@ def network_dataset(snapshots, z_band: tuple[float, float], rho_range: tuple[flo
     pdf = networks.force_pdf(f)
     ds["force_pdf"] = ("force_bin", pdf.density, {"units": "1", "long_name": "PDF of |F|/<F> in the shear zone"})
     ds = ds.assign_coords(force_bin=("force_bin", pdf.centres, {"units": "1", "long_name": "|F|/<F> (geometric bin centre)"}))
+    ds["force_bin_width"] = ("force_bin", pdf.widths, {"units": "1", "long_name": "width of the |F|/<F> bin"})
     for plane, axes in NETWORK_PLANES.items():
         pdfs = networks.strong_weak_angle_pdfs(b, f, axes)
         for part, p in pdfs.items():
@@ -121,7 +122,8 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     attrs.update({"shear_zone_z_lo_m": z_band[0], "shear_zone_z_hi_m": z_band[1], "snapshots": len(snapshots),
                   "coarse_graining_cell_m": cell, "blade_bottom_m": g.blade_bottom})
     ds = xr.merge([series, profiles.drop_vars([v for v in profiles.coords if v not in ("rho", "rho_star")],
-                                              errors="ignore"), nets], combine_attrs="drop")
+                                              errors="ignore"), nets], combine_attrs="override")
+    ds.attrs = {}
     ds.attrs.update({k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()})
     status, reason = "ok", ""
     n0 = int(series["above_head"].max())

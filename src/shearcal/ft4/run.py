@@ -12,6 +12,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -79,6 +80,7 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int)
             ds, status, reason = analysis.analyse_run(config, run, setup, series, workdir)
         elif series is not None:
             ds = series
+        ds.attrs.update(_consolidation_attrs(result.stages))
         ds.attrs.update({
             "title": f"shearcal FT4 shear cell run {name}",
             "run_name": name,
@@ -108,3 +110,12 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int)
         print(f"[{name}] status {status} {reason}".rstrip(), file=sys.stderr)
         return ds
 
+
+def _consolidation_attrs(stages: list[str]) -> dict:
+    """The stresses the consolidation ended at (its SHEARCAL_STAGE line), for the at-rest check."""
+    for line in stages:
+        m = re.search(r"consolidated sigma_base = (\S+) sigma_head = (\S+) z_base = (\S+)", line)
+        if m:
+            return {"consolidated_sigma_base_Pa": float(m[1]), "consolidated_sigma_head_Pa": float(m[2]),
+                    "consolidated_base_height_m": float(m[3])}
+    return {}

@@ -1,0 +1,187 @@
+"""The FT4 cell's LAMMPS side: geometry from config, run names, the wall and blade contacts
+against contact mechanics, and a tiny cell end to end (the load at rest, the torque balance)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shearcal.core.config import ConfigError, load_config
+from shearcal.core.contact import pair_coeff, pair_style, wall_model
+from shearcal.core.lammps_env import plugin_library
+from shearcal.ft4.geometry import blade_positions, cell_geometry, check_geometry, disc_positions
+from shearcal.ft4.naming import ft4_run_name, ft4_runs_by_name, parse_ft4_run_name
+from shearcal.ft4.run import HEAD_DENSITY_FACTOR, run_ft4
+from shearcal.hss.setup import material_of
+from shearcal.workflow_support import ft4_settings
+
+from conftest import REPO, run_lammps_script
+
+SMOKE = REPO / "config" / "smoke.yaml"
+
+
+@pytest.fixture(scope="module")
+def smoke():
+    return load_config(SMOKE)
+
+
+def test_a_scaled_cell_is_one_config_change(smoke):
+    cell = smoke["ft4"]["cells"]["tiny"]
+    d = smoke["material"]["diameter_m"]
+    g, g2 = cell_geometry(cell, d), cell_geometry(cell, 2 * d)
+    assert g2.cup_radius == pytest.approx(2 * g.cup_radius) and g2.blade_height == pytest.approx(2 * g.blade_height)
+    blades = blade_positions(g)
+    rho = np.hypot(blades[:, 0], blades[:, 1])
+    assert rho.min() == pytest.approx(g.blade_root_radius) and rho.max() == pytest.approx(g.blade_tip_radius)
+    angles = np.unique(np.round(np.degrees(np.arctan2(blades[:, 1], blades[:, 0])) % 360, 6))
+    assert len(angles) == cell["blade_count"]
+    assert blades[:, 2].min() == pytest.approx(g.blade_bottom)
+    disc = disc_positions(g)
+    assert np.hypot(disc[:, 0], disc[:, 1]).max() == pytest.approx(g.blade_tip_radius)
+    # neighbours on the disc and the blades are no farther apart than the spacing asks
+    assert check_geometry(g) == []
+
+
+def test_impossible_cells_and_runs_are_refused_before_any_run(smoke):
+    bad = load_config(SMOKE, overrides={"ft4": {"cells": {"tiny": {"blade_tip_radius_dp": 4.8}}}})
+    with pytest.raises(ConfigError, match="gap"):
+        ft4_runs_by_name(bad)
+    with pytest.raises(ConfigError, match="discard_deg"):
+        ft4_runs_by_name(load_config(SMOKE, overrides={"ft4": {"defaults": {"discard_deg": 40.0}}}))
+    with pytest.raises(ConfigError):
+        load_config(SMOKE, overrides={"ft4": {"defaults": {"loading": "sideways"}}})
+
+
+def test_run_names_spell_the_physics_and_parse_back(smoke):
+    for name, run in ft4_runs_by_name(smoke).items():
+        assert ft4_run_name(run) == name
+        back = parse_ft4_run_name(name)
+        for key in ("cell_name", "loading", "sliding_friction", "rolling_friction", "wall_friction", "inertial_number"):
+            assert back[key] == pytest.approx(run[key]) if isinstance(run[key], float) else back[key] == run[key]
+    names = sorted(ft4_runs_by_name(smoke))
+    assert len(names) == len(set(names)) == 2 and any("muw0.3" in n for n in names)
+
+
+def _material(config):
+    return material_of(config, {"youngs_modulus_Pa": config["material"]["youngs_modulus_Pa"]})
+
+
+def test_a_sphere_sliding_on_the_wall_obeys_coulomb(tmp_path, smoke):
+    """The cup/base wall law (wall_model): a non-rotating sphere pressed on the base and sliding
+    carries F_t = mu_w F_n while it slides (the dashpot is inside the Coulomb cap)."""
+    m = _material(smoke)
+    mu_w, load = 0.2, 1.0e-5
+    text = f"""
+units si
+atom_style sphere
+boundary f f f
+comm_modify vel yes
+region box block -0.01 0.01 -0.01 0.01 -0.001 0.01
+create_box 1 box
+create_atoms 1 single 0.0 0.0 {0.999 * m.radius}
+set atom 1 diameter {m.diameter} density {m.density}
+pair_style granular
+pair_coeff * * {wall_model(m, 0.0)}
+region base plane 0 0 0 0 0 1 side in units box
+fix wall all wall/gran/region granular {wall_model(m, mu_w)} region base contacts
+fix push all addforce 0.0 0.0 {-load}
+fix integrate all nve
+velocity all set 0.05 0.0 0.0
+timestep {0.1 * m.rayleigh_time()}
+compute f all reduce sum f_wall[2] f_wall[3] f_wall[4]
+variable ft equal sqrt(c_f[1]^2+c_f[2]^2)
+variable fn equal c_f[3]
+variable vx equal vx[1]
+fix out all print 1 "${{ft}} ${{fn}} ${{vx}}" file forces.txt screen no
+run 3000
+"""
+    run_lammps_script("atom_modify map array\n" + text, tmp_path)
+    ft, fn, vx = np.loadtxt(tmp_path / "forces.txt", comments="#").T
+    sliding = (fn > 0.1 * load) & (vx > 1e-3)
+    assert sliding.sum() > 100, "the sphere slid in contact for most of the run"
+    ratio = ft[sliding] / fn[sliding]
+    # the Coulomb cap holds at every step; a contact that has just (re)formed by a bounce first
+    # builds its tangential spring up to it, after which it slides at exactly mu_w
+    assert np.all(ratio <= mu_w * (1 + 1e-9))
+    assert np.mean(np.isclose(ratio, mu_w, rtol=1e-6)) > 0.8
+
+
+def test_a_sphere_bouncing_off_a_blade_sphere_gives_the_restitution(tmp_path, smoke):
+    """Bed-head contacts: the bed's law on a head sphere HEAD_DENSITY_FACTOR times denser and
+    never integrated (a driven blade): the effective mass is the bed particle's, so the
+    rebound speed is e times the impact speed, as against a wall."""
+    m = _material(smoke)
+    v0 = 0.1
+    coeff = pair_coeff(m, 0.0, 0.0, engine="plugin", rolling_model="none", pressure=5000.0)
+    text = f"""
+units si
+atom_style sphere
+boundary f f f
+newton off
+comm_modify vel yes
+atom_modify map array
+plugin load {plugin_library()}
+region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
+create_box 2 box
+create_atoms 2 single 0.0 0.0 0.0
+create_atoms 1 single 0.0 0.0 {1.05 * m.diameter}
+set type 1 diameter {m.diameter}
+set type 1 density {m.density}
+set type 2 diameter {m.diameter}
+set type 2 density {HEAD_DENSITY_FACTOR * m.density}
+{pair_style("plugin")}
+{coeff}
+group bed type 1
+fix integrate bed nve/sphere
+velocity bed set 0.0 0.0 {-v0}
+timestep {0.05 * m.rayleigh_time()}
+run 4000
+print "RESULT vz $(vz[2]:%.12g)"
+print "RESULT zgap $(z[2]-z[1]:%.12g)"
+"""
+    out = run_lammps_script(text, tmp_path)
+    assert out["zgap"] > m.diameter, "the spheres separated"
+    assert out["vz"] / v0 == pytest.approx(smoke["material"]["restitution"], rel=0.01)
+
+
+@pytest.fixture(scope="module")
+def tiny_cell(tmp_path_factory):
+    """The smoke cell in the instrument's loading (the head holds sigma), mu_w = 0.3, tight settling."""
+    config = load_config(SMOKE, overrides={"ft4": {"defaults": {"loading": "instrument", "stress_settle_tolerance": 0.005},
+                                                   "runs": [{"wall_friction": 0.3}]}})
+    name, = ft4_runs_by_name(config)
+    out = tmp_path_factory.mktemp("ft4") / name / "run.nc"
+    out.parent.mkdir(parents=True)
+    ds = run_ft4(ft4_settings(config, name), name, out, out.parent / "lammps.log", ranks=1)
+    return config, ds, xr.open_dataset(out)
+
+
+@pytest.mark.lammps
+def test_tiny_cell_holds_the_set_stress_at_rest(tiny_cell):
+    config, ds, _ = tiny_cell
+    sigma = config["ft4"]["defaults"]["normal_stress_Pa"]
+    assert ds.attrs["consolidated_sigma_head_Pa"] == pytest.approx(sigma, rel=0.01)
+
+
+@pytest.mark.lammps
+def test_tiny_cell_torques_balance_and_every_output_is_there(tiny_cell):
+    _, ds, nc = tiny_cell
+    assert nc.attrs["status"] == "ok", nc.attrs["status_reason"]
+    # the head's torque on the bed is carried by the cup and the base (the lid is frictionless)
+    window = nc["rotation"] >= nc.attrs["steady_start_rotation_deg"]
+    on_bed = -nc["head_torque"].where(window).mean()
+    walls = (nc["cup_torque"] + nc["base_torque"]).where(window).mean()
+    assert abs(float(on_bed + walls)) <= 0.05 * abs(float(on_bed))
+    assert nc.attrs["torque_balance_error"] < 0.05
+    for var in ("local_friction", "coordination_number", "velocity_theta_normalised", "force_pdf",
+                "branch_pdf_theta_z_strong", "branch_pdf_rho_z_weak"):
+        assert var in nc and "units" in nc[var].attrs
+    assert float((nc["force_pdf"] * nc["force_bin_width"]).sum()) == pytest.approx(1.0, rel=1e-9)
+    for name in ("branch_pdf_theta_z_all", "branch_pdf_theta_rho_all"):
+        width = 2 * math.pi / nc.sizes["angle_bin"]
+        assert float(nc[name].sum()) * width == pytest.approx(1.0, rel=1e-6)
+    assert math.isfinite(nc.attrs["mu_star_torque"]) and math.isfinite(nc.attrs["mu_star_local"])
+    assert nc["time"].attrs["units"] == "s" and nc["rotation"].attrs["units"] == "deg"
