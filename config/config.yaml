@@ -240,6 +240,8 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     - {sliding_friction: 0.25, rolling_friction: 0.20}
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
+    - {sliding_friction: 0.25, rolling_friction: 0.0, inertial_number: 1.0e-3}   # the 3 vs 1 RPM check (Omega / 3)
+    - {sliding_friction: 0.25, rolling_friction: 0.0, tag: blade6, cell_overrides: {blade_height_dp: 6.0}}   # blade height
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
 benchmark:                      # engine speed (rule benchmark_engines): quote only from a quiet machine
   strain: 0.05

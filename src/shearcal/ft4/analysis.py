@@ -91,6 +91,17 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     tm_cup = bulk_friction_torque_method(series["time"].values, torque_on_bed, normal_force.values, discard_s,
                                          g.blade_tip_radius, normal_stress_radius=g.cup_radius)
     attrs.update(tm.attrs())
+    # the torque that crosses the shear plane under the blades (the head's, less what the cup
+    # wall takes beside the blades) over the whole cross-section pi R_e^2, and the stress the
+    # head and lid put on the bed from above: the torque method without the blade zone's wall
+    plane_torque = torque_on_bed + series["cup_torque_blade_zone"].values
+    top_force = (series["head_force"] + (-series["lid_force"])).values
+    tm_plane = bulk_friction_torque_method(series["time"].values, plane_torque, top_force, discard_s,
+                                           g.cup_radius, normal_stress_radius=g.cup_radius)
+    attrs["torque_method_shear_plane_mu_star_mean"] = tm_plane.mu_star_mean
+    attrs["torque_method_shear_plane_mu_star_sem"] = tm_plane.mu_star_sem
+    attrs["blade_zone_cup_torque_fraction"] = float(np.mean(-series["cup_torque_blade_zone"].values[window])
+                                                    / np.mean(torque_on_bed[window]))
     attrs["torque_method_cup_area_mu_star_mean"] = tm_cup.mu_star_mean
     attrs["torque_balance_error"] = torque_balance(series, window)
     w = series.isel(time=window)

@@ -42,6 +42,8 @@ def _runs(paths: list[Path]) -> list[dict]:
             "cell": run["cell_name"], "muw": run["wall_friction"],
             "torque": val("torque_method_mu_star_mean"), "torque_sem": val("torque_method_mu_star_sem"),
             "torque_cup_area": val("torque_method_cup_area_mu_star_mean"),
+            "torque_plane": val("torque_method_shear_plane_mu_star_mean"),
+            "blade_zone": float(a.get("blade_zone_cup_torque_fraction", math.nan)),
             "local": val("local_method_mu_star"), "local_sem": val("local_method_mu_star_sem"),
             "head_to_base": float(a.get("head_to_base_stress_ratio", math.nan)),
             "cup_load": float(a.get("cup_wall_load_fraction", math.nan)),
@@ -105,19 +107,22 @@ def _f(x, nd=3) -> str:
 
 def table6_markdown(rows: list[dict], hss: dict) -> str:
     head = ("| run | loading | mu | mu_r | mu_w | status | torque mu* (R_c area, eq 30) | SE | torque mu* (R_e area) | "
-            "local mu* | SE | HSS tau/P | HSS tau/sigma_zz | sigma_head/sigma_base | cup wall load / base | "
+            "shear-plane torque mu* | cup torque beside the blades / head torque | local mu* | SE | HSS tau/P | HSS tau/sigma_zz | sigma_head/sigma_base | cup wall load / base | "
             "lid load / base | torque balance | bed co-rotation (far) | CPU [h] | atom-steps/s |")
     lines = ["# FT4 shear cell: bulk friction by the torque and local methods (Table 6)", "",
              "Torque method: eqs 30-32 (tau = 3 M / (2 pi R_c^3), sigma = F / (pi R_c^2), F the base force "
              "in the paper's loading, the head's in the instrument's). Local method: coarse-grained "
              "<tau_theta_z>/<P_local> in the shear zone under the blades, averaged over rho beyond R_i. "
+             "Shear-plane torque mu*: the head's torque less the cup wall's beside the blades (the torque that "
+             "crosses the plane under the blades), over the disc R_e, divided by the load of head and lid. "
              "A run that is not ok carries no mu*.", "", head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         h = hss.get((round(r["mu"], 6), round(r["mu_r"], 6)), (math.nan, math.nan))
         status = r["status"] + (f" ({r['reason']})" if r["status"] != "ok" and r["reason"] else "")
         lines.append(
             f"| {r['name']} | {r['loading']} | {r['mu']:.2f} | {r['mu_r']:.2f} | {r['muw']:.2f} | {status} | "
-            f"{_f(r['torque'])} | {_f(r['torque_sem'], 4)} | {_f(r['torque_cup_area'])} | {_f(r['local'])} | "
+            f"{_f(r['torque'])} | {_f(r['torque_sem'], 4)} | {_f(r['torque_cup_area'])} | {_f(r['torque_plane'])} | "
+            f"{_f(r['blade_zone'])} | {_f(r['local'])} | "
             f"{_f(r['local_sem'], 4)} | {_f(h[0])} | {_f(h[1])} | {_f(r['head_to_base'])} | {_f(r['cup_load'])} | "
             f"{_f(r['lid_load'])} | {_f(r['balance'], 4)} | {_f(r['corot_far'])} | {_f(r['cpu_h'], 3)} | "
             f"{r['rate']:.3g} |")
