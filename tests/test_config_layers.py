@@ -90,6 +90,7 @@ def _one_run(**overrides):
     cfg = layered_config(REPO / "config" / "smoke.yaml")
     cfg["hss"]["runs"] = [overrides]
     cfg["studies"], cfg["convergence"] = {}, {}
+    cfg["networks"]["runs"] = []  # they continue runs this one-run config no longer has
     return cfg
 
 

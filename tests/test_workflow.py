@@ -2,6 +2,7 @@
 
 import shutil
 import subprocess
+import json
 import sys
 
 import numpy as np
@@ -307,10 +308,11 @@ def test_report_lists_every_item_run_or_not_run(smoke_tree):
     assert sorted(items) == sorted(expected)
     for name, r in items.items():
         assert r["status"].startswith(("run", "not run")), (name, r["status"])
-    # the stages of the smoke DAG are run; FT4 and wall friction (no rules yet) are not
-    for name in ("Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 7", "Fig. 8", "Fig. 9"):
+    # the stages of the smoke DAG are run (FT4 included); wall friction (no rules yet) is not
+    for name in ("Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 7", "Fig. 8", "Fig. 9",
+                 "Fig. 10", "Fig. 11", "Fig. 12"):
         assert items[name]["status"].startswith("run"), (name, items[name])
-    for name in ("Table 8", "Fig. 10", "Fig. 11", "Fig. 12", "Fig. 13"):
+    for name in ("Table 8", "Fig. 13"):
         assert items[name]["status"].startswith("not run"), (name, items[name])
     md = (smoke_tree / "results/smoke/report/reproduction.md").read_text()
     for name in expected:
@@ -319,6 +321,29 @@ def test_report_lists_every_item_run_or_not_run(smoke_tree):
     # Table 6: our HSS cells have numbers, the shear-cell cells say not run
     t6 = (smoke_tree / "results/smoke/report/table6.md").read_text()
     assert "not run" in t6 and ("within" in t6 or "outside" in t6)
+
+
+def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
+    """The smoke cell with a wall that holds the bed shears (a mu* by both methods); the one with
+    mu_w = 0 turns with the head as a rigid body: recorded by name, never a number."""
+    t6 = xr.open_dataset(smoke_tree / "results/smoke/ft4/table6.nc")
+    for var in ("mu", "mu_r", "mu_star_torque", "mu_star_torque_sem", "mu_star_local", "mu_star_local_sem", "status"):
+        assert var in t6
+    for var in ("mu_star_torque", "mu_star_local"):
+        assert t6[var].attrs["units"] == "1"
+    states = {}
+    for run in (smoke_tree / "results/smoke/ft4").glob("*/run.nc"):
+        ds = xr.open_dataset(run)
+        states[json.loads(ds.attrs["run_parameters"])["wall_friction"]] = ds.attrs
+    assert states[0.3]["status"] == "ok" and 0.1 < states[0.3]["mu_star_local"] < 1.0
+    assert states[0.3]["torque_balance_error"] < 0.05
+    assert states[0.0]["status"] == "rigid_rotation"
+    assert not [k for k in states[0.0] if "mu_star" in k]
+    assert states[0.0]["flow_corotation_near"] > 0.8
+    md = (smoke_tree / "results/smoke/ft4/table6.md").read_text()
+    assert "rigid_rotation" in md
+    for n in (9, 10, 11, 12):
+        assert (smoke_tree / f"results/smoke/ft4/figure{n}.png").stat().st_size > 10_000
 
 
 def test_contact_network_is_the_runs_and_physical(smoke_tree):

@@ -147,4 +147,7 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     if status == "ok":
         ds.attrs["mu_star_torque"] = tm.mu_star_mean
         ds.attrs["mu_star_local"] = local.mu_star
+    else:  # a failed flow is recorded by its state, never as a mu*
+        for key in [k for k in ds.attrs if "mu_star" in k]:
+            del ds.attrs[key]
     return ds, status, reason
