@@ -185,3 +185,22 @@ def test_tiny_cell_torques_balance_and_every_output_is_there(tiny_cell):
         assert float(nc[name].sum()) * width == pytest.approx(1.0, rel=1e-6)
     assert math.isfinite(nc.attrs["mu_star_torque"]) and math.isfinite(nc.attrs["mu_star_local"])
     assert nc["time"].attrs["units"] == "s" and nc["rotation"].attrs["units"] == "deg"
+
+
+def test_head_speed_from_the_inertial_number_by_hand(smoke):
+    """Omega = 2 H gamma_dot / R_c (eq. 29) with gamma_dot from eq. 27: hand numbers for glass
+    beads (d = 0.5 mm, rho = 2500 kg/m^3, P = 5 kPa, I = 3e-3: gamma_dot = 11.73 1/s) in a cell
+    with R_c = 8 d_p and H = 5 d_p: Omega = 14.66 rad/s (140 RPM)."""
+    from shearcal.ft4.setup import ft4_setup
+
+    config = load_config()
+    run = dict(ft4_runs_by_name(config)[next(iter(ft4_runs_by_name(config)))])
+    run.update(inertial_number=3.0e-3, shear_band_height_dp=5.0, normal_stress_Pa=5000.0)
+    run["cell"] = {**run["cell"], "blade_tip_radius_dp": 8.0}
+    s = ft4_setup(config, run)
+    assert s.shear_rate == pytest.approx(11.73, rel=1e-3)
+    assert s.omega == pytest.approx(14.66, rel=1e-3)
+    # the paper's 3 RPM in its cell (R_c = 24 mm, H = 10 d_p) is gamma_dot = 0.754 1/s
+    run.update(omega_rpm=3.0, shear_band_height_dp=10.0)
+    run["cell"] = {**run["cell"], "blade_tip_radius_dp": 48.0}
+    assert ft4_setup(config, run).shear_rate == pytest.approx(0.754, rel=1e-3)
