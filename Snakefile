@@ -3,14 +3,14 @@
 #   snakemake --cores 2 all --configfile config/smoke.yaml            smoke overlay (CI-sized)
 #   snakemake --profile config/profiles/slurm all --configfile config/paper.yaml   cluster
 # Put targets BEFORE --configfile: it takes every word after it as a config file.
-# Stage targets: hss_runs, studies, trade, benchmarks, calibrate, sweep, networks, ft4, report (and all);
+# Stage targets: hss_runs, studies, trade, benchmarks, calibrate, sweep, networks, ft4, wall_friction, report (and all);
 # snapshots (docs/measured/, not in all: make snapshots). docs/architecture.md has the map.
 import os
 import sys
 
 from shearcal.hss.render import HSS_STAGES
 from shearcal.ft4.render import FT4_STAGES
-from shearcal.ft4.naming import FT4_RUN_WILDCARD, ft4_runs_by_name
+from shearcal.ft4.naming import FT4_RUN_WILDCARD, ft4_runs_by_name, wall_friction_runs
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
 from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml, sweep_runs,
                                   recommended_settings, resolve_hss_run, study_run_names, uses_recommended)
@@ -19,7 +19,8 @@ from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TA
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
                                        report_inputs, report_settings,
-                                       ft4_settings, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs)
+                                       ft4_settings, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
+                                       wall_friction_settings, wall_friction_uses_calibration)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in
 # Snakemake's order by load_workflow_config, which reads and validates them itself.
@@ -73,6 +74,7 @@ include: "workflow/rules/convergence.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/networks.smk"
 include: "workflow/rules/ft4.smk"
+include: "workflow/rules/wall_friction.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -90,6 +92,7 @@ rule all:
         [f"{RESULTS}/calibration/numerics_check.md"] if CFG["convergence"]["knobs"] else [],
         rules.sweep.output,
         rules.ft4.input,
+        rules.wall_friction.input,
         # the reproduction report (its inputs: every stage of this profile's plan, networks included)
         rules.reproduction_report.output,
         # a figure of every run the calibration's design proposed

@@ -241,6 +241,13 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
+wall_friction:                  # Table 8, Fig. 13 (paper A.2): FT4 runs over the cup's wall friction mu_w
+  pair: [0.45, 0.15]            # (mu, mu_r) of the study (the paper's)
+  mu_w: [0.05, 0.10, 0.15, 0.20]   # the paper's; its 0.05 rotated rigidly (no mu*)
+  loadings: [paper, instrument] # the paper's base servo and the instrument's head loading: how much is the wall
+  run_overrides: {}             # ft4 run keys set for every run of the study (e.g. cell_name); runs are FT4 runs
+  mu_w_uncertainty: 0.05        # the +- on mu_w whose effect on the calibrated mu_r is reported
+  calibration_sensitivity: true # divide by the calibration's d mu*/d mu_r (calibration/calibration.nc)
 benchmark:                      # engine speed (rule benchmark_engines): quote only from a quiet machine
   strain: 0.05
   repeats: 3                    # packings per case: the scaling of 2 ranks varies by a few % between them

@@ -322,6 +322,55 @@ properties:
         description: "(mu, mu_r) pairs of Table 6, each matched to the first ok run of the default cell and loading"
         items: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 2, maxItems: 2}
 
+  wall_friction:
+    type: object
+    additionalProperties: false
+    description: >
+      The wall-friction study on the FT4 cell (issue 13; paper A.2, Table 8, Fig. 13): one FT4
+      run (rule ft4_run, named and shared like ft4.runs) per loading scheme and cup wall friction
+      mu_w at one (mu, mu_r), gathered by rule wall_friction_table. Needs the ft4 section. Absent:
+      the stage is left out (the report says "not run").
+    required: [pair, mu_w, loadings]
+    properties:
+      pair:
+        type: array
+        items: {type: number, minimum: 0, maximum: 10}
+        minItems: 2
+        maxItems: 2
+        description: "(mu, mu_r) of every run [1] (paper: (0.45, 0.15))"
+      mu_w:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 0, maximum: 10}
+        description: "cup (and base) wall friction during shear [1], one run per value (paper: 0.05, 0.10, 0.15, 0.20)"
+      loadings:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [paper, instrument]}
+        description: >
+          loading schemes, each a run per mu_w: paper (head at a fixed height, base servo, sigma from
+          the base force) and instrument (head loaded, free in z). Table 8's mu_star is the paper's
+          scheme when listed, else the first
+      run_overrides:
+        $ref: "#/$defs/ft4_run_override"
+        default: {}
+        description: "ft4 run keys (over ft4.defaults) for every run of the study, e.g. cell_name; not the pair, loading or mu_w"
+      mu_w_uncertainty:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.05
+        description: "the +- on mu_w whose effect on the calibrated mu_r is reported [1]"
+      calibration_sensitivity:
+        type: boolean
+        default: true
+        description: >
+          read the calibration's d mu*/d mu_r (results/<profile>/calibration/calibration.nc, an input:
+          the calibration stage runs first) to turn the study's d mu*/d mu_w into a shift of the
+          calibrated mu_r. false: the table gives d mu*/d mu_w only
+
   benchmark:
     type: object
     additionalProperties: false

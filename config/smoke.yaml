@@ -89,6 +89,9 @@ networks:                       # the two runs of hss.runs at (0.25, 0) and (0.2
   strain: 0.2
   snapshots: 5
   angle_bins: 36
+wall_friction:                  # two walls on the tiny cell: mu_w = 0 rotates rigidly, 0.3 shears
+  pair: [0.25, 0.0]             # ft4.runs' pair: the paper-loaded runs are shared with them
+  mu_w: [0.0, 0.3]
 benchmark:
   strain: 0.2
   repeats: 1

@@ -56,6 +56,13 @@ def build_parser() -> argparse.ArgumentParser:
     for opt in ("--out-nc", "--out-md", "--out-fig9", "--out-fig10", "--out-fig11", "--out-fig12"):
         p.add_argument(opt, required=True)
     p.add_argument("runs", nargs="+")
+    p = sub.add_parser("wall-friction-table", help="Table 8 (mu* per mu_w and loading), Fig. 13 and mu_w's effect on the calibrated mu_r")
+    _add_settings(p)
+    p.add_argument("--paper", required=True, help="the paper's tables (data/reference/angus2020_tables.yaml)")
+    p.add_argument("--calibration", default=None, help="calibration/calibration.nc (its d mu*/d mu_r); absent: slope only")
+    for opt in ("--out-nc", "--out-md", "--out-fig13"):
+        p.add_argument(opt, required=True)
+    p.add_argument("runs", nargs="+")
     p = sub.add_parser("network-contacts", help="contact dumps of a finished HSS run (a continuation): contacts.nc")
     _add_settings(p)
     p.add_argument("--run", required=True, help="HSS run name")
@@ -173,6 +180,14 @@ def main(argv: list[str] | None = None) -> int:
             settings = _settings(args, lambda c: {"ft4": c["ft4"]})
             write_table6(settings, [Path(r) for r in args.runs], Path(args.hss_summary), Path(args.out_nc),
                          Path(args.out_md), {n: Path(getattr(args, f"out_fig{n}")) for n in (9, 10, 11, 12)})
+        elif args.command == "wall-friction-table":
+            from shearcal.wall_friction.stage import write_table8
+
+            settings = _settings(args, ws.wall_friction_settings)
+            write_table8(settings, [Path(r) for r in args.runs], Path(args.paper),
+                         Path(args.calibration) if args.calibration else None, Path(args.out_nc), Path(args.out_md),
+                         Path(args.out_fig13))
+            print(Path(args.out_md).read_text())
         elif args.command == "network-contacts":
             from shearcal.hss.contacts import run_network_contacts
             from shearcal.core.config import find_hss_run

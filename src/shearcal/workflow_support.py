@@ -16,7 +16,7 @@ import os
 from shearcal.core.atomic import netcdf_is_readable
 from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
 from shearcal.core.runner import PROGRESS_ENV
-from shearcal.ft4.naming import ft4_runs_by_name
+from shearcal.ft4.naming import FT4_RUN_SOURCES, ft4_runs_by_name, wall_friction_runs
 
 # runner keys that change a run's LAMMPS input or its status (its rerun trigger); the others
 # (ranks, progress cadence) change neither the physics nor the verdict
@@ -32,7 +32,7 @@ def load_workflow_config(workflow) -> dict:
     try:
         config = load_config(*settings.configfiles, overrides=dict(settings.config or {}))
         hss_runs_by_name(config)
-        ft4_runs_by_name(config)
+        ft4_runs_by_name(config, FT4_RUN_SOURCES)
     except ConfigError as exc:
         raise SystemExit(f"shearcal: {exc}") from None
     # how often a job prints progress is display, not physics: it travels in the environment
@@ -69,7 +69,7 @@ def calibration_settings_of(config: dict) -> dict:
 
 def ft4_settings(config: dict, name: str) -> dict:
     """What an FT4 run computes from: its run (cell resolved), the material, the contact law."""
-    return {**_common(config), "run": ft4_runs_by_name(config)[name]}
+    return {**_common(config), "run": ft4_runs_by_name(config, FT4_RUN_SOURCES)[name]}
 
 
 def ft4_table_settings(config: dict) -> dict:
@@ -83,6 +83,22 @@ def ft4_table_settings(config: dict) -> dict:
         m = read_measurements(cal)
         out["mu_star_exp"] = [m.mu_star, m.mu_star_pm]
     return out
+
+
+def wall_friction_settings(config: dict) -> dict:
+    """The wall-friction table's job: the study (pair, mu_w, loadings, the +- on mu_w), which
+    run is which (loading, mu_w), and whether the calibration's slope is read."""
+    wf = config["wall_friction"]
+    runs = wall_friction_runs(config)
+    return {"profile": config["profile"],
+            "wall_friction": {k: wf[k] for k in ("pair", "mu_w", "loadings", "mu_w_uncertainty", "calibration_sensitivity")},
+            "runs": [{"loading": loading, "mu_w": mu_w, "name": name} for (loading, mu_w), name in runs.items()]}
+
+
+def wall_friction_uses_calibration(config: dict) -> bool:
+    """The sensitivity of the calibrated mu_r needs calibration.nc: when asked and configured."""
+    wf = config.get("wall_friction") or {}
+    return bool(wf.get("calibration_sensitivity", True) and config.get("calibration"))
 
 
 def network_settings(config: dict, run: dict) -> dict:

@@ -45,26 +45,70 @@ def parse_ft4_run_name(name: str) -> dict:
     return out
 
 
-def ft4_runs_by_name(config: dict) -> dict[str, dict]:
-    """Every configured FT4 run, resolved (defaults, cell, material E), by name."""
-    ft4 = config.get("ft4") or {}
-    runs = {}
-    for entry in ft4.get("runs", []):
-        run = {**ft4["defaults"], **entry}
-        run.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
-        if run["cell_name"] not in ft4["cells"]:
-            raise ConfigError(f"ft4 run names cell '{run['cell_name']}', not in ft4.cells ({', '.join(ft4['cells'])})")
-        run["cell"] = {**ft4["cells"][run["cell_name"]], **(entry.get("cell_overrides") or {})}
-        if run["engine"] != "plugin":
-            raise ConfigError("ft4 runs need engine: plugin (its per-contact force vector feeds the local method)")
-        if float(run["discard_deg"]) >= float(run["rotation_deg"]):
-            raise ConfigError(f"ft4 run: discard_deg ({run['discard_deg']}) must be below rotation_deg ({run['rotation_deg']})")
-        cell = cell_geometry(run["cell"], float(config["material"]["diameter_m"]))
-        problems = check_geometry(cell)
-        if problems:
-            raise ConfigError(f"ft4 cell '{run['cell_name']}': " + "; ".join(problems))
+def wall_friction_entries(config: dict) -> list[dict]:
+    """The wall-friction study's runs as ``ft4.runs``-style overrides (issue 13; paper A.2,
+    Table 8): one per (loading, mu_w) of ``wall_friction``, at its (mu, mu_r), with its
+    ``run_overrides``. Each carries ``loading`` and ``wall_friction``; they resolve like any
+    FT4 run (:func:`ft4_runs_by_name`), so a run whose physics ``ft4.runs`` also lists is one run."""
+    wf = config.get("wall_friction") or {}
+    if not wf:
+        return []
+    if not config.get("ft4"):
+        raise ConfigError("wall_friction needs the ft4 section (its cells and run defaults)")
+    clash = sorted({"sliding_friction", "rolling_friction", "loading", "wall_friction"} & set(wf.get("run_overrides") or {}))
+    if clash:
+        raise ConfigError(f"wall_friction.run_overrides sets {', '.join(clash)}: those are the study's pair, loadings "
+                          "and mu_w")
+    mu, mu_r = wf["pair"]
+    return [{**(wf.get("run_overrides") or {}), "sliding_friction": mu, "rolling_friction": mu_r,
+             "loading": loading, "wall_friction": mu_w}
+            for loading in wf["loadings"] for mu_w in wf["mu_w"]]
+
+
+def _resolve(config: dict, entry: dict) -> dict:
+    ft4 = config["ft4"]
+    run = {**ft4["defaults"], **entry}
+    run.setdefault("youngs_modulus_Pa", config["material"]["youngs_modulus_Pa"])
+    if run["cell_name"] not in ft4["cells"]:
+        raise ConfigError(f"ft4 run names cell '{run['cell_name']}', not in ft4.cells ({', '.join(ft4['cells'])})")
+    run["cell"] = {**ft4["cells"][run["cell_name"]], **(entry.get("cell_overrides") or {})}
+    if run["engine"] != "plugin":
+        raise ConfigError("ft4 runs need engine: plugin (its per-contact force vector feeds the local method)")
+    if float(run["discard_deg"]) >= float(run["rotation_deg"]):
+        raise ConfigError(f"ft4 run: discard_deg ({run['discard_deg']}) must be below rotation_deg ({run['rotation_deg']})")
+    cell = cell_geometry(run["cell"], float(config["material"]["diameter_m"]))
+    problems = check_geometry(cell)
+    if problems:
+        raise ConfigError(f"ft4 cell '{run['cell_name']}': " + "; ".join(problems))
+    return run
+
+
+FT4_RUN_SOURCES = ("ft4", "wall_friction")
+
+
+def ft4_runs_by_name(config: dict, sources: tuple[str, ...] = ("ft4",)) -> dict[str, dict]:
+    """The configured FT4 runs, resolved (defaults, cell, material E), by name: those of
+    ``ft4.runs`` (the default: Table 6's stage) and, with ``sources=FT4_RUN_SOURCES``, also the
+    wall-friction study's (the one place FT4 runs are defined; ``rule ft4_run`` runs them all).
+    Runs of the same physics share a name and a directory."""
+    entries = []
+    if "ft4" in sources:
+        entries += list((config.get("ft4") or {}).get("runs", []))
+    if "wall_friction" in sources:
+        entries += wall_friction_entries(config)
+    runs: dict[str, dict] = {}
+    for entry in entries:
+        run = _resolve(config, entry)
         name = ft4_run_name(run)
         if name in runs and runs[name] != run:
             raise ConfigError(f"two ft4 runs are named '{name}' but differ: give one a tag")
         runs[name] = run
     return runs
+
+
+def wall_friction_runs(config: dict) -> dict[tuple[str, float], str]:
+    """(loading, mu_w) -> FT4 run name of the wall-friction study, in the config's order."""
+    out = {}
+    for entry in wall_friction_entries(config):
+        out[(entry["loading"], float(entry["wall_friction"]))] = ft4_run_name(_resolve(config, entry))
+    return out
