@@ -233,12 +233,12 @@ def table8_dataset(study: dict, runs: list[WallRun], sens: list[dict], cal: dict
                              ("mu_r_shift", "1", f"calibrated mu_r's shift when mu_w is larger by {study['mu_w_uncertainty']:g} "
                                                  "(-dmu*/dmu_w x dmu_w / (dmu*/dmu_r)); smaller: the opposite sign"),
                              ("mu_r_shift_se", "1", "standard error of mu_r_shift (the slope's)")):
-        data[key] = (("loading", "method"), np.array([[sl[(ld, me)][key] for me in METHODS] for ld in loadings], dtype=float),
+        data[key] = (("loading", "friction_method"), np.array([[sl[(ld, me)][key] for me in METHODS] for ld in loadings], dtype=float),
                      {"units": units, "long_name": text})
     ds = xr.Dataset(data, coords={
         "mu_w": ("mu_w", np.array(mu_w), {"units": "1", "long_name": "cup (and base) wall friction during shear mu_w"}),
         "loading": ("loading", np.array(loadings, dtype=object), {"long_name": "loading scheme (paper: base servo; instrument: head loaded)"}),
-        "method": ("method", np.array(list(METHODS), dtype=object), {"long_name": "bulk-friction method"}),
+        "friction_method": ("friction_method", np.array(list(METHODS), dtype=object), {"long_name": "bulk-friction method (local, torque)"}),
     })
     ds.attrs.update({
         "title": "shearcal wall-friction study: Table 8", "sliding_friction": float(study["pair"][0]),
