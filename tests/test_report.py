@@ -38,7 +38,10 @@ def test_plan_follows_the_config_not_the_files():
     smoke = report_plan(load_config("config/smoke.yaml"))
     assert smoke["studies"]["table3_shear_rate"] == ["table3_shear_rate"]
     assert smoke["studies"]["table7_rolling_models"] == ["calibration_preview", "table7_rolling_models"]
-    assert smoke["networks"] and smoke["sweep"] and smoke["ft4"] and not smoke["wall_friction"]
+    assert smoke["networks"] and smoke["sweep"] and smoke["ft4"] and smoke["wall_friction"]
+    assert {"wall_table8", "wall_fig13"} <= set(report_inputs(load_config("config/smoke.yaml"), "results/smoke"))
+    # no wall_friction section: the stage is out of the plan and its items read "not run"
+    assert not report_plan(load_config("config/smoke.yaml", overrides={"wall_friction": None}))["wall_friction"]
     # no networks.runs, no sweep grid: those items are not in the DAG and read "not run"
     cfg = load_config("config/smoke.yaml", overrides={"networks": {"runs": []}, "sweep": {"mu": [], "mu_r": []}})
     plan = report_plan(cfg)

@@ -176,7 +176,7 @@ def test_table8_shows_the_rigid_run_by_name_with_no_number(study):
     # the report reads it as the contract says: the 0.05 row is a failure, not a number
     report = report_table8(yaml.safe_load(PAPER_TABLES.read_text()), {"wall_table8": str(out["nc"])},
                            {"wall_friction": True}, 1.0)
-    assert report.rows[0][2] != "" and "0.478" not in report.rows[0][2]
+    assert report.rows[0][2] == "rigid_rotation" and report.rows[0][4] == "failed"
     assert report.rows[1][2].startswith("0.480")
 
 

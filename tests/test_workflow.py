@@ -11,6 +11,7 @@ import xarray as xr
 import yaml
 
 from shearcal.core.config import hss_run_name, hss_runs_by_name, load_config, resolve_hss_run
+from shearcal.ft4.naming import ft4_runs_by_name
 from shearcal.hss.run import run_hss, settings_for
 from conftest import REPO
 
@@ -308,12 +309,10 @@ def test_report_lists_every_item_run_or_not_run(smoke_tree):
     assert sorted(items) == sorted(expected)
     for name, r in items.items():
         assert r["status"].startswith(("run", "not run")), (name, r["status"])
-    # the stages of the smoke DAG are run (FT4 included); wall friction (no rules yet) is not
-    for name in ("Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Fig. 7", "Fig. 8", "Fig. 9",
-                 "Fig. 10", "Fig. 11", "Fig. 12"):
+    # the stages of the smoke DAG are run (FT4 and wall friction included)
+    for name in ("Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Table 8", "Fig. 7", "Fig. 8", "Fig. 9",
+                 "Fig. 10", "Fig. 11", "Fig. 12", "Fig. 13"):
         assert items[name]["status"].startswith("run"), (name, items[name])
-    for name in ("Table 8", "Fig. 13"):
-        assert items[name]["status"].startswith("not run"), (name, items[name])
     md = (smoke_tree / "results/smoke/report/reproduction.md").read_text()
     for name in expected:
         assert name in md
@@ -332,8 +331,9 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
     for var in ("mu_star_torque", "mu_star_local"):
         assert t6[var].attrs["units"] == "1"
     states = {}
-    for run in (smoke_tree / "results/smoke/ft4").glob("*/run.nc"):
-        ds = xr.open_dataset(run)
+    # Table 6's runs (ft4.runs); the wall-friction study adds the instrument's beside them
+    for name in ft4_runs_by_name(load_config(smoke_tree / "config/smoke.yaml")):
+        ds = xr.open_dataset(smoke_tree / "results/smoke/ft4" / name / "run.nc")
         states[json.loads(ds.attrs["run_parameters"])["wall_friction"]] = ds.attrs
     assert states[0.3]["status"] == "ok" and 0.1 < states[0.3]["mu_star_local"] < 1.0
     assert states[0.3]["torque_balance_error"] < 0.05

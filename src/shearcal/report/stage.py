@@ -301,7 +301,7 @@ def table8(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
         with xr.open_dataset(inputs["wall_table8"]) as src:
             ds = src.load()
     else:
-        t.status = "the wall-friction stage is not in this profile (no rule yet)"
+        t.status = "the wall-friction stage is not in this profile (no wall_friction section in its config)"
     for e in paper["table8_wall_friction"]:
         val = se = float("nan")
         status = NOT_RUN
@@ -313,7 +313,9 @@ def table8(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
         c = verdict(val, se, e.get("mu_star"), e.get("mu_star_pm"), sigma, status)
         t.add([f"{e['mu_w']:.2f}", _pm(e.get("mu_star") if e.get("mu_star") is not None else float("nan"),
                                        e.get("mu_star_pm", float("nan"))) or "failed in the paper",
-               _pm(c.ours, c.ours_se) or c.verdict] + t.cell(f"mu_w {e['mu_w']}", c) + [e.get("note", "")])
+               # a run that did not shear shows its state by name (rigid_rotation, head_slip), never a number
+               _pm(c.ours, c.ours_se) or (status if status not in ("ok", NOT_RUN) else c.verdict)]
+              + t.cell(f"mu_w {e['mu_w']}", c) + [e.get("note", "")])
     return t
 
 
