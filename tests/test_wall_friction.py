@@ -165,7 +165,11 @@ def test_table8_shows_the_rigid_run_by_name_with_no_number(study):
     assert float(ds["dmu_star_dmu_w"].sel(loading="paper", friction_method="local")) == pytest.approx(-1.0)
     assert float(ds["mu_r_shift"].sel(loading="paper", friction_method="local")) == pytest.approx(0.125)
     assert float(ds["mu_r_shift"].sel(loading="instrument", friction_method="torque")) == pytest.approx(0.2 * 0.05 / 0.4)
+    # the paper's own Table 8 slope (-0.91 over 0.10-0.20, weighted by its +-) through the same calibration slope
+    assert ds.attrs["paper_table8_dmu_star_dmu_w"] == pytest.approx(-0.9098, abs=1e-3)
+    assert ds.attrs["paper_table8_mu_r_shift"] == pytest.approx(0.9098 * 0.05 / 0.4, abs=1e-3)
     md = out["md"].read_text()
+    assert "| the paper's Table 8 (paper) | local | 3 |" in md
     row = next(ln for ln in md.splitlines() if ln.startswith("| 0.05 | paper |"))
     cells = [c.strip() for c in row.split("|")[1:-1]]
     assert cells[2].startswith("failed")  # the paper's own failure

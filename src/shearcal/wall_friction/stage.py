@@ -187,6 +187,17 @@ def sensitivity(runs: list[WallRun], loadings: list[str], cal: dict, mu_w_uncert
     return rows
 
 
+def paper_sensitivity(paper: list[dict], cal: dict, mu_w_uncertainty: float) -> dict:
+    """:func:`sensitivity`'s row from the paper's Table 8 values (local method, base servo)."""
+    ok = [e for e in paper if e.get("mu_star") is not None]
+    b, b_se, n = slope([e["mu_w"] for e in ok], [e["mu_star"] for e in ok], [e.get("mu_star_pm", math.nan) for e in ok])
+    s_r = cal["slope_dmu_star_dmu_r"]
+    shift = -b * mu_w_uncertainty / s_r if math.isfinite(b) and math.isfinite(s_r) and s_r != 0 else math.nan
+    return {"loading": "the paper's Table 8 (paper)", "method": "local", "dmu_star_dmu_w": b, "dmu_star_dmu_w_se": b_se,
+            "ok_runs": n, "mu_r_shift": shift,
+            "mu_r_shift_se": abs(b_se * mu_w_uncertainty / s_r) if math.isfinite(shift) else math.nan}
+
+
 def table8_dataset(study: dict, runs: list[WallRun], sens: list[dict], cal: dict) -> xr.Dataset:
     mu_w = [float(m) for m in study["mu_w"]]
     loadings = list(study["loadings"])
@@ -351,6 +362,11 @@ def write_table8(settings: dict, runs: list[Path], paper_yaml: Path, calibration
     sens = sensitivity(rows, list(study["loadings"]), cal, float(study["mu_w_uncertainty"]))
     paper = yaml.safe_load(Path(paper_yaml).read_text()).get("table8_wall_friction", [])
     ds = table8_dataset(study, rows, sens, cal)
+    # the same sensitivity from the paper's own Table 8 (its 800k cell, local method, base servo)
+    ref = paper_sensitivity(paper, cal, float(study["mu_w_uncertainty"]))
+    sens = sens + [ref]
+    ds.attrs.update({"paper_table8_dmu_star_dmu_w": ref["dmu_star_dmu_w"], "paper_table8_dmu_star_dmu_w_se": ref["dmu_star_dmu_w_se"],
+                     "paper_table8_mu_r_shift": ref["mu_r_shift"], "paper_table8_mu_r_shift_se": ref["mu_r_shift_se"]})
     atomic.write_netcdf(ds, out_nc)
     atomic.write_text(out_md, table8_markdown(study, rows, paper, sens, cal))
     figure13(study, rows, out_fig13)
