@@ -104,6 +104,7 @@ def run_lammps(
     label: str = "",
     progress_stream=sys.stderr,
     keep_fds: tuple[int, ...] = (),
+    shear_marker: str | None = None,
 ) -> LammpsResult:
     """Run LAMMPS on ``input_file``; stream progress lines; classify the outcome.
 
@@ -124,7 +125,7 @@ def run_lammps(
         stderr=subprocess.STDOUT, text=True, bufsize=1, pass_fds=keep_fds, **popen_options(),
     )
     with bound_to_this_process(proc):
-        _stream(proc, lines, total_steps, progress_every, label, progress_stream, start)
+        _stream(proc, lines, total_steps, progress_every, label, progress_stream, start, shear_marker)
         returncode = proc.wait()
     wall = time.monotonic() - start
     cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -148,18 +149,23 @@ def run_lammps(
     )
 
 
-def _stream(proc, lines, total_steps, progress_every, label, progress_stream, start) -> None:
-    """Collect LAMMPS's output in ``lines``; print its stages and, in the shear, progress."""
+def _stream(proc, lines, total_steps, progress_every, label, progress_stream, start, shear_marker=None) -> None:
+    """Collect LAMMPS's output in ``lines``; print its stages and, in the shear, progress.
+
+    ``shear_marker``: a stage line after which the shear's steps count from 0 (inputs whose
+    earlier stages also start at step 0); without it, the shear is the run at step 0."""
     last_report = start
     in_shear = resumed = False
+    armed = shear_marker is None
     assert proc.stdout is not None
     for line in proc.stdout:
         lines.append(line.rstrip("\n"))
         if "SHEARCAL_STAGE" in line:
-            resumed = resumed or "SHEARCAL_STAGE resumed" in line
+            resumed = resumed or (shear_marker is None and "SHEARCAL_STAGE resumed" in line)
+            armed = armed or shear_marker in line
             print(f"[{label}] {line.strip()}", file=progress_stream, flush=True)
         # the shear starts at step 0 (reset_timestep), a resumed one at its restart's step
-        if "Current step  : 0" in line or (resumed and "Current step" in line):
+        if armed and ("Current step  : 0" in line or (resumed and "Current step" in line)):
             in_shear = True
         now = time.monotonic()
         if total_steps and in_shear and now - last_report >= progress_every:

@@ -68,7 +68,8 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int)
         input_file = workdir / ("in.resume.lammps" if resume else "in.lammps")
         input_file.write_text(text)
         result = run_lammps(input_file, Path(log_file).resolve(), ranks=ranks, total_steps=setup.shear_steps,
-                            progress_every=progress_every_s(), label=name, keep_fds=(lock.fd,))
+                            progress_every=progress_every_s(), label=name, keep_fds=(lock.fd,),
+                            shear_marker="SHEARCAL_STAGE shear starts")
         series_file = workdir / "series.txt"
         start_file = workdir / "shear_start.txt"
         series = None
