@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.shearcal-installed
 PLUGIN := $(VENV)/lib/shearcal/shearcal_granular.so
 CORES  ?= 2
 
-.PHONY: setup all test smoke lint clean-results
+.PHONY: setup all test smoke lint clean-results slurm-deps
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -26,7 +26,22 @@ setup: $(STAMP) $(PLUGIN)
 all: setup
 	$(VENV)/bin/snakemake --cores $(CORES) all
 
-test: setup
+# Debian's SLURM and MUNGE for the live-cluster test (tests/test_slurm_cluster.py): installed
+# only when slurmctld is missing; an apt failure stops `make test` with its message.
+# SHEARCAL_SKIP_SLURM=1 skips both the install and the test (explicitly, never silently).
+slurm-deps:
+	@if [ "$${SHEARCAL_SKIP_SLURM:-0}" = 1 ]; then \
+	  echo "slurm-deps: SHEARCAL_SKIP_SLURM=1, not installing slurm-wlm/munge"; \
+	elif command -v slurmctld >/dev/null && command -v munged >/dev/null; then :; \
+	else \
+	  echo "slurm-deps: installing Debian's slurm-wlm and munge (apt-get)"; \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  { apt-get update -qq && apt-get install -y -qq --no-install-recommends slurm-wlm munge; } || \
+	  { echo "slurm-deps: apt-get install slurm-wlm munge FAILED: the SLURM test cannot run" \
+	         "(set SHEARCAL_SKIP_SLURM=1 to skip it explicitly)" >&2; exit 1; }; \
+	fi
+
+test: setup slurm-deps
 	$(VENV)/bin/pytest
 
 smoke: setup
