@@ -9,6 +9,9 @@ import sys
 
 from shearcal.hss.render import HSS_STAGES
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
+from shearcal.benchmark.engines import benchmark_cores
+from shearcal.core.scaleout import mpi_launcher_prefix
+from shearcal.hss.setup import hss_job_size
 from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml, sweep_runs,
                                   recommended_settings, resolve_hss_run, study_run_names, uses_recommended)
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
@@ -35,6 +38,9 @@ PROFILE = CFG["profile"]
 RESULTS = f"results/{PROFILE}"
 LOGS = f"logs/{PROFILE}"
 BENCH = f"benchmarks/{PROFILE}"
+# How LAMMPS jobs start their ranks: 'local' (the wheel's mpiexec) or e.g. 'srun --mpi=pmi2'
+# (runner.launcher; the SLURM profile sets it). A resource, not a param: it reruns nothing.
+MPI_LAUNCHER = mpi_launcher_prefix(CFG)
 # The runs listed under hss.runs (studies add theirs through their own tables).
 HSS_RUN_LIST_ORDERED = [hss_run_name(resolve_hss_run(CFG, i)) for i in range(len(CFG["hss"]["runs"]))]
 HSS_RUN_LIST = sorted(set(HSS_RUN_LIST_ORDERED))

@@ -158,4 +158,22 @@ convergence:
     rolling_stiffness_factor: {study: rolling_stiffness, reference: 1.0}
 runner:
   mpi_ranks: 2
+  launcher: local               # 'srun' on a SLURM cluster (config/profiles/slurm sets it)
   progress_every_s: 60
+cluster:                        # job sizes on a cluster (runner.launcher: srun); reruns nothing
+  srun_command: srun --mpi=pmi2 # the wheel's MPICH wires up via SLURM's PMI2 (--mpi=none: N 1-rank runs)
+  # measured: plugin granular/paper, EPSD, 1 MPI rank, N = 4000, this project's 2-core machine
+  # (docs/measured/default_engines.md; README "Cost"); 2 ranks scaled 1.801x = 0.90 efficiency
+  atom_steps_per_second_per_task: 7.81e6
+  parallel_efficiency: 0.9
+  atoms_per_task: 1000          # N = 4000 -> 4 tasks; small boxes -> min_tasks
+  min_tasks: 2
+  max_tasks: 64
+  runtime_safety_factor: 2.0
+  runtime_min_minutes: 10
+  runtime_max_minutes: 2880     # 2 days; a run killed at the limit resumes from its restarts
+  # compression + settling before the shear, in compression chunks: 12 measured (11 + 1) in the
+  # smoke run plugin-epsd_mu0.25_mur0.2_eta0.3_E2.5e8_N300_I0.01 (its LAMMPS log)
+  setup_chunks: 12
+  mem_mb_per_task: 500
+  mem_mb_per_atom: 0.25         # the local rule's old estimate: 500 MB + N/4 MB

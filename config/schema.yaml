@@ -223,6 +223,90 @@ properties:
         default: 1
         description: "packings (seeds) per case; the summary gives medians and ranges over them"
 
+  cluster:
+    type: object
+    additionalProperties: false
+    required: [srun_command, atom_steps_per_second_per_task, parallel_efficiency, atoms_per_task, min_tasks,
+               max_tasks, runtime_safety_factor, runtime_min_minutes, runtime_max_minutes, setup_chunks,
+               mem_mb_per_task, mem_mb_per_atom]
+    description: >
+      Sizing of the LAMMPS jobs on a cluster (runner.launcher 'srun'): MPI tasks, runtime and
+      memory per CPU of each job from its size (shearcal.core.scaleout). Read by the Snakefile's
+      resources only: changing it reruns nothing.
+    properties:
+      srun_command:
+        type: string
+        minLength: 1
+        description: >
+          the launcher prefix; the runner appends '-n <tasks>' and the LAMMPS command line.
+          'srun --mpi=pmi2': the mpich wheel's ranks find each other through SLURM's PMI2
+          ('--mpi=none' starts <tasks> independent 1-rank runs)
+      atom_steps_per_second_per_task:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e10
+        description: >
+          measured speed of one MPI rank [atom-steps/s] (docs/measured/default_engines.md:
+          plugin, EPSD, 1 rank, N = 4000, this project's 2-core machine); runtime estimates
+          divide by it
+      parallel_efficiency:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        description: >
+          speed of <tasks> ranks over <tasks> x one rank's [1]; measured 0.90 at 2 ranks
+          (same file: 1.801 scaling); more ranks lose more to ghost exchange
+      atoms_per_task:
+        type: integer
+        minimum: 50
+        maximum: 10000000
+        description: "particles per MPI task the sizing aims at: tasks = ceil(N / atoms_per_task), clipped [particles]"
+      min_tasks:
+        type: integer
+        minimum: 2
+        maximum: 4096
+        description: "fewest MPI tasks of a LAMMPS job (an MPI job needs at least 2) [1]"
+      max_tasks:
+        type: integer
+        minimum: 2
+        maximum: 4096
+        description: "most MPI tasks of a LAMMPS job [1]"
+      runtime_safety_factor:
+        type: number
+        minimum: 1
+        maximum: 100
+        description: "requested runtime over the estimate [1] (cluster nodes differ from the measuring machine)"
+      runtime_min_minutes:
+        type: integer
+        minimum: 1
+        maximum: 100000
+        description: "shortest runtime requested [min] (start-up, compression of a small box)"
+      runtime_max_minutes:
+        type: integer
+        minimum: 1
+        maximum: 100000
+        description: >
+          longest runtime requested [min] (a partition's limit); a run killed at the limit
+          resumes from its restart files when resubmitted
+      setup_chunks:
+        type: number
+        minimum: 0
+        maximum: 250
+        description: >
+          compression and settling before the shear, in the run's compression chunks (0.02
+          strain-times of steps each; shearcal.hss.setup) [1], added to the shear steps in the
+          estimate; the measured count is in config/config.yaml
+      mem_mb_per_task:
+        type: integer
+        minimum: 1
+        maximum: 1000000
+        description: "memory of one MPI task before its atoms (LAMMPS, Python, MPI buffers) [MB]"
+      mem_mb_per_atom:
+        type: number
+        minimum: 0
+        maximum: 1000
+        description: "memory per particle, spread over the tasks [MB]"
+
   runner:
     type: object
     additionalProperties: false
@@ -232,7 +316,19 @@ properties:
         type: integer
         minimum: 1
         maximum: 1024
-        description: "MPI ranks per LAMMPS run (threads: of the rule); 2 MPI ranks beat OpenMP for pair granular"
+        description: >
+          MPI ranks per LAMMPS run with launcher 'local' (threads: of the rule); 2 MPI ranks
+          beat OpenMP for pair granular. With launcher 'srun' the ranks come from cluster:
+      launcher:
+        type: string
+        enum: [local, srun]
+        default: local
+        description: >
+          how a LAMMPS run starts its MPI ranks: 'local' = the mpich wheel's mpiexec with
+          mpi_ranks ranks on this machine; 'srun' = cluster.srun_command -n <tasks> inside the
+          job's SLURM allocation, tasks/runtime/memory sized by cluster: (the SLURM profile
+          config/profiles/slurm sets it). Changes how a run is launched, never what it computes
+          (no rerun)
       progress_every_s:
         type: number
         exclusiveMinimum: 0

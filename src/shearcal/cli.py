@@ -44,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="run.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
+    p.add_argument("--launcher", default="local",
+                   help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
     p = sub.add_parser("summary", help="gather run.nc files into summary.nc, summary.csv and summary.md")
     p.add_argument("--out", required=True)
     p.add_argument("--out-csv", required=True)
@@ -129,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
             from shearcal.hss.run import run_hss, settings_for
 
             settings = _settings(args, lambda cfg: settings_for(cfg, args.run))
-            run_hss(settings, args.run, Path(args.out), Path(args.log), args.ranks)
+            run_hss(settings, args.run, Path(args.out), Path(args.log), args.ranks, args.launcher)
         elif args.command == "summary":
             from shearcal.hss.summary import write_summary_stage
 

@@ -3,6 +3,9 @@
 # Stage target: benchmarks.
 
 
+BENCHMARK_CORES = benchmark_cores()
+
+
 rule benchmark_engines:
     """atom-steps/s of native pair granular vs the granular/paper plugin, 1/2 ranks, OpenMP;
     strain and repeats from the config's benchmark section."""
@@ -24,6 +27,9 @@ rule benchmark_engines:
     resources:
         mem_mb=2000,
         runtime=60,
+        # on a cluster: one task with the cores of the widest layout (2 ranks or 1 x 2 threads),
+        # started by the wheel's mpiexec inside it; the benchmark's own layouts, not cluster:
+        cpus_per_task=BENCHMARK_CORES,
     shell:
         "exec python -m shearcal benchmark --settings {params.settings:q} --out {output.csv} "
         "--out-md {output.md} >> {log} 2>&1"

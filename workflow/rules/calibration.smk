@@ -3,6 +3,17 @@
 # Stage targets: calibrate (the sequential design; never waits for the convergence studies) and
 # sweep (the full grid, Fig. 7, and its own calibration as the design's reference).
 
+# seconds to minutes of post-processing: never a cluster job
+localrules:
+    calibration_iteration,
+    calibration,
+    sweep,
+    calibrate,
+    calibration_numerics_check,
+    calibration_e_design,
+    calibration_e_report,
+
+
 checkpoint calibration_iteration:
     """One iteration of the sequential design: the space-filling start, or the emulator fitted
     to every run so far, and a stop or the next batch of runs (a file: rerunning resumes)."""

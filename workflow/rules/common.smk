@@ -19,6 +19,11 @@ def hss_run_of(name):
     return find_hss_run(CFG, name, recommended_now())[1]
 
 
+def hss_size(wildcards):
+    """Tasks, runtime and memory of HSS job {run} (shearcal.hss.setup.hss_job_size)."""
+    return hss_job_size(CFG, hss_run_of(wildcards.run))
+
+
 def hss_job_settings(wildcards):
     """The JSON settings of one HSS job: its params entry and its only source of physics."""
     return as_json(hss_settings(CFG, hss_run_of(wildcards.run)))

@@ -1,6 +1,11 @@
 # The speed/accuracy trade: error of mu* per knob against cost, and the cheapest safe settings.
 # Stage target: trade.
 
+# seconds to minutes of post-processing: never a cluster job
+localrules:
+    convergence,
+    trade,
+
 
 # a checkpoint: studies with settings: recommended learn their runs from its recommended.yaml
 checkpoint convergence:

@@ -1,11 +1,17 @@
 # Homogeneous simple shear (paper section 4.1): one LAMMPS run per physics point, then a summary.
 # Stage target: hss_runs (the runs listed under hss.runs, their figures and summary).
 
+# seconds of post-processing: never a cluster job
+localrules:
+    hss_figure,
+    hss_summary,
+    hss_runs,
+
 
 rule hss:
     """One HSS run: compress, shear at constant mean pressure, record run.nc with its status."""
     message:
-        "HSS run {wildcards.run}"
+        "HSS run {wildcards.run}: {resources.tasks} MPI tasks ({resources.mpi}), {resources.runtime} min, {resources.mem_mb_per_cpu} MB/CPU"
     input:
         templates=expand("lammps_inputs/hss/{stage}.in", stage=HSS_STAGES),
     output:
@@ -19,16 +25,23 @@ rule hss:
         # of settings, so changing any of it reruns this run only, and nothing else does.
         settings=hss_job_settings,
         lammps_log=lambda w: f"{LOGS}/hss/{w.run}.lammps.log",
-    threads: CFG["runner"]["mpi_ranks"]
+    # One definition for both paths (runner.launcher, shearcal.core.scaleout): locally the wheel's
+    # mpiexec starts runner.mpi_ranks ranks; on SLURM the job is an MPI job of `tasks` tasks
+    # sized from the run (N, steps, cluster: rate) and LAMMPS starts as `{resources.mpi} -n tasks`.
+    threads: lambda w: hss_size(w).tasks
     resources:
-        mem_mb=lambda w: 500 + hss_run_of(w.run)["particles"] // 4,
-        runtime=60 * 24,
+        mpi=MPI_LAUNCHER,
+        tasks=lambda w: hss_size(w).tasks,
+        cpus_per_task=1,
+        mem_mb_per_cpu=lambda w: hss_size(w).mem_mb_per_cpu,
+        runtime=lambda w: hss_size(w).runtime_minutes,
     shell:
         # exec: the job is this Python process itself, so it sees Snakemake die and takes its
         # LAMMPS along (shearcal.core.lifetime); >>: a second job refused by the run's lock
         # (shearcal.core.workdir) must not empty the running job's log
         "exec python -m shearcal hss --settings {params.settings:q} --run {wildcards.run} "
-        "--out {output.nc} --log {params.lammps_log} --ranks {threads} >> {log} 2>&1"
+        "--out {output.nc} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} "
+        ">> {log} 2>&1"
 
 
 rule hss_figure:

@@ -1,6 +1,11 @@
 # Named HSS studies (config: studies): shared HSS runs, one summary and comparison table each.
 # Stage target: studies.
 
+# seconds to minutes of post-processing: never a cluster job
+localrules:
+    study,
+    studies,
+
 
 rule study:
     """Steady-state summary of a study's runs and its table beside the paper's."""

@@ -1,15 +1,21 @@
 # snakemake --profile config/profiles/slurm all --configfile config/paper.yaml
-# Needs snakemake-executor-plugin-slurm (installed by `make setup`). Adjust partition/account.
+# snakemake-executor-plugin-slurm (pinned, installed by `make setup`); README "Running on your
+# own SLURM cluster". Set your partition (and account, QoS) below or on the command line, e.g.
+#   --default-resources slurm_partition=compute slurm_account=myproj   --slurm-qos normal
 executor: slurm
 jobs: 100
 rerun-incomplete: true
 keep-going: true
 latency-wait: 60
+# HSS jobs: MPI jobs sized from each run (workflow/rules/hss.smk, config cluster:), LAMMPS
+# started as `srun --mpi=pmi2 -n <tasks>`. A --config on the command line replaces this list:
+# repeat 'runner={launcher: srun}' in it.
+config:
+  - "runner={launcher: srun}"
 default-resources:
   slurm_partition: "compute"
-  runtime: 1440
+  runtime: 60
   mem_mb_per_cpu: 2000
-set-resources:
-  hss:
-    tasks: 28
-    cpus_per_task: 1
+# SLURM's own requeue of a failed or preempted job: a rerun resumes from the run's restart files
+# (results/<profile>/hss/<run>/work/)
+slurm-requeue: false

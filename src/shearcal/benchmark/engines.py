@@ -38,6 +38,13 @@ DEFAULT_CASES = [
     ("plugin", "epsd", 1, 1),
     ("plugin", "epsd", 2, 1),
 ]
+
+
+def benchmark_cores(cases=DEFAULT_CASES) -> int:
+    """Cores of the widest layout (ranks x threads): what a cluster job of the benchmark asks for."""
+    return max(ranks * threads for _, _, ranks, threads in cases)
+
+
 # the native law nearest to each plugin law: sds is LAMMPS's only rolling model (constant
 # stiffness), EPSD the paper's (overlap-dependent stiffness)
 NATIVE_EQUIVALENT = {"none": "none", "epsd": "sds"}

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from shearcal.core.lammps_env import lammps_environment, lmp_binary, mpirun_binary
 from shearcal.core.lifetime import bound_to_this_process, popen_options
+from shearcal.core.scaleout import LOCAL, launch_prefix
 
 _LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _STEP_RE = re.compile(r"^\s+(\d+)\s+[0-9.eE+-]+\s")
@@ -41,6 +42,7 @@ class LammpsResult:
     sections: dict[str, float] = field(default_factory=dict)
     cpu_time: float = float("nan")  # s, user + system of mpirun and its ranks
     stages: list[str] = field(default_factory=list)  # the input's SHEARCAL_STAGE lines, in order
+    launcher: str = LOCAL  # how the ranks were started ('local' or the launcher prefix)
 
     @property
     def atom_steps_per_cpu_second(self) -> float:
@@ -64,11 +66,18 @@ def progress_every_s() -> float:
         return DEFAULT_PROGRESS_EVERY_S
 
 
-def lammps_command(input_file: Path, log_file: Path, ranks: int, omp_threads: int = 1) -> list[str]:
+def lammps_command(input_file: Path, log_file: Path, ranks: int, omp_threads: int = 1,
+                   launcher: str = LOCAL) -> list[str]:
+    """LAMMPS's command line: on ``ranks`` ranks by the wheel's mpiexec (``launcher`` 'local'),
+    or by ``<launcher> -n <ranks>`` (e.g. 'srun --mpi=pmi2' inside a SLURM allocation; also on
+    one rank there, so that the step is accounted to the job). :mod:`shearcal.core.scaleout`."""
     lmp = [str(lmp_binary()), "-in", str(Path(input_file).resolve()), "-log", str(Path(log_file).resolve()), "-nocite"]
     if omp_threads > 1:
         # OPENMP package: /omp variants where they exist (pair granular has none).
         lmp += ["-sf", "omp", "-pk", "omp", str(omp_threads)]
+    prefix = launch_prefix(launcher, ranks)
+    if prefix is not None:
+        return [*prefix, *lmp]
     if ranks > 1:
         return [str(mpirun_binary()), "-np", str(ranks), *lmp]
     return lmp
@@ -104,15 +113,16 @@ def run_lammps(
     label: str = "",
     progress_stream=sys.stderr,
     keep_fds: tuple[int, ...] = (),
+    launcher: str = LOCAL,
 ) -> LammpsResult:
     """Run LAMMPS on ``input_file``; stream progress lines; classify the outcome.
 
     LAMMPS does not outlive this process (:mod:`shearcal.core.lifetime`). ``keep_fds``: open
     files LAMMPS inherits, such as the work directory's lock, so that it stays held until
-    LAMMPS itself has exited.
+    LAMMPS itself has exited. ``launcher``: how the ranks start (:func:`lammps_command`).
     """
     log_file.parent.mkdir(parents=True, exist_ok=True)
-    cmd = lammps_command(input_file, log_file, ranks, omp_threads)
+    cmd = lammps_command(input_file, log_file, ranks, omp_threads, launcher)
     env = lammps_environment()
     env["OMP_NUM_THREADS"] = str(omp_threads)
     start = time.monotonic()
@@ -145,6 +155,7 @@ def run_lammps(
         last_loop_time=float(last.group(1)) if last else float("nan"),
         last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
         pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu, stages=stages,
+        launcher=launcher,
     )
 
 

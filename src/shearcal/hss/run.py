@@ -23,6 +23,7 @@ from shearcal.hss.setup import hss_setup
 from shearcal.core.lammps_env import lammps_version
 from shearcal.hss.render import render_hss_input
 from shearcal.core.runner import LammpsResult, progress_every_s, run_lammps
+from shearcal.core.scaleout import LOCAL
 from shearcal.core.lifetime import watch_parent
 from shearcal.core.workdir import WorkdirLock, own_workdir
 from shearcal.hss import run_length
@@ -132,13 +133,15 @@ def settings_for(config: dict, name: str, recommended: dict | None = None) -> di
     return hss_settings(config, find_hss_run(config, name, recommended)[1])
 
 
-def run_hss(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -> xr.Dataset:
+def run_hss(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int, launcher: str = LOCAL) -> xr.Dataset:
     """Simulate HSS run ``name`` and write ``out_nc`` (whatever the outcome).
 
     ``settings``: the run and what it needs (material, contact, runner bounds;
     :func:`shearcal.workflow_support.hss_settings`), its only source of physics. With
     ``adaptive_sem_target`` set, the shear proceeds in chunks of ``adaptive_chunk_strain`` from
     restart files until :mod:`shearcal.hss.run_length` says stop (``strain`` is the maximum).
+    ``launcher``: how LAMMPS's ``ranks`` start ('local': the wheel's mpiexec; else a prefix such
+    as 'srun --mpi=pmi2', :mod:`shearcal.core.scaleout`); it changes nothing in the results.
     """
     out_nc = Path(out_nc)
     config, run = settings, settings["run"]
@@ -147,11 +150,11 @@ def run_hss(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int)
     workdir = (out_nc.parent / "work").resolve()
     workdir.mkdir(parents=True, exist_ok=True)
     with own_workdir(workdir) as lock:  # before anything in the work directory is read or written
-        return _run_owned(config, run, name, workdir, out_nc, log_file, ranks, lock)
+        return _run_owned(config, run, name, workdir, out_nc, log_file, ranks, lock, launcher)
 
 
 def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, log_file: Path, ranks: int,
-               lock: WorkdirLock) -> xr.Dataset:
+               lock: WorkdirLock, launcher: str = LOCAL) -> xr.Dataset:
     """:func:`run_hss` with ``workdir`` owned by this process; LAMMPS inherits the ``lock``."""
     watch_parent()  # from here on, this process and its LAMMPS end if the workflow dies
     setup = hss_setup(config, run)
@@ -188,7 +191,7 @@ def _run_owned(config: dict, run: dict, name: str, workdir: Path, out_nc: Path, 
             history.begin(resume, input_file)
             result = run_lammps(
                 input_file, log, ranks=ranks, total_steps=upto or setup.shear_steps,
-                progress_every=progress_every_s(), label=name, keep_fds=(lock.fd,),
+                progress_every=progress_every_s(), label=name, keep_fds=(lock.fd,), launcher=launcher,
             )
             rejected = resume is not None and not results and result.status != "ok"
             history.end("rejected" if rejected else result.status, result.reason, result)
@@ -262,6 +265,9 @@ def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, se
         "cpu_time_s": result.cpu_time,
         "atom_steps_per_cpu_second": result.atom_steps_per_cpu_second,
         "mpi_ranks": result.ranks,
+        # how the ranks started (runner.launcher) and, on a cluster, the SLURM job of this segment
+        "mpi_launcher": result.launcher,
+        "slurm_job_id": os.environ.get("SLURM_JOB_ID", ""),
         "statistics_se_method": st.SE_METHOD,
         "statistics_steady_method": st.STEADY_METHOD,
         "pm_convention": "*_std is the paper's +- (spread over the window); *_sem the standard error",

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass
 from shearcal.core import material as mat
 from shearcal.core.config import rolling_stiffness_factor
 from shearcal.core.contact import REFERENCE_PACKING, epsd_as_sds
+from shearcal.core.scaleout import JobSize, job_size
 
 
 def material_of(config: dict, run: dict) -> mat.Material:
@@ -115,3 +116,15 @@ def hss_setup(config: dict, run: dict) -> HssSetup:
         reference_overlap=overlap,
         rolling_stiffness_factor=rolling_stiffness_factor(config, run),
     )
+
+
+def estimated_atom_steps(config: dict, run: dict) -> float:
+    """Atom-steps of one HSS run: its shear steps plus the compression and settling before it
+    (``cluster.setup_chunks`` compression chunks); an adaptive run's at its maximum strain."""
+    s = hss_setup(config, run)
+    return float((s.shear_steps + config["cluster"]["setup_chunks"] * s.compression_chunk_steps) * run["particles"])
+
+
+def hss_job_size(config: dict, run: dict) -> JobSize:
+    """Tasks, runtime and memory per CPU of the HSS job of ``run`` (shearcal.core.scaleout)."""
+    return job_size(config, int(run["particles"]), estimated_atom_steps(config, run))
