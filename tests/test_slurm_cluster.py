@@ -28,23 +28,27 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import yaml
+
 from conftest import REPO
+from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
 from slurm_cluster import Cluster, ClusterError, missing_daemons
 
 pytestmark = [pytest.mark.lammps, pytest.mark.slurm]
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 WORKFLOW_FILES = ("Snakefile", "workflow", "config", "lammps_inputs", "data")
-# hss.runs[1] of the smoke profile (mu = 0.25, EPSD mu_r = 0.2; N = 300, 1.5 strain): ~10 s
-RUN = "plugin-epsd_mu0.25_mur0.2_eta0.3_E2.5e8_N300_I0.01"
-OVERLAY = f"""# the SLURM test's overlay on the smoke profile: one run, on 2 MPI ranks
-profile: smoke
+# the SLURM test's overlay on the smoke profile: one small run (mu = 0.25, EPSD mu_r = 0.2,
+# N = 250, 1 strain: a few seconds on 2 quiet cores), on 2 MPI ranks
+OVERLAY = """profile: smoke
 hss:
   runs:
-    - {{sliding_friction: 0.25, rolling_friction: 0.2}}
+    - {sliding_friction: 0.25, rolling_friction: 0.2, particles: 250, strain: 1.0}
 runner:
   mpi_ranks: 2
 """
+_cfg = load_config(REPO / "config" / "smoke.yaml", overrides=yaml.safe_load(OVERLAY))
+RUN = hss_run_name(resolve_hss_run(_cfg, 0))
 RUN_NC = f"results/smoke/hss/{RUN}/run.nc"
 LAMMPS_LOG = f"logs/smoke/hss/{RUN}.lammps.log"
 

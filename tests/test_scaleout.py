@@ -1,0 +1,83 @@
+"""Job sizes on a cluster and the launcher of LAMMPS's ranks (shearcal.core.scaleout), from the
+config's measured rate; the SLURM profile's dry run lists every HSS job with its tasks and runtime."""
+
+import math
+import re
+import subprocess
+import sys
+
+import pytest
+
+from shearcal.core.config import find_hss_run, hss_runs_by_name, load_config
+from shearcal.core.runner import lammps_command
+from shearcal.core.scaleout import launch_prefix, mpi_launcher_prefix, tasks_for
+from shearcal.hss.setup import estimated_atom_steps, hss_job_size, hss_setup
+from conftest import REPO
+
+PAPER = REPO / "config" / "paper.yaml"
+SRUN = {"runner": {"launcher": "srun"}}
+
+
+def test_local_launcher_is_the_wheels_mpiexec(tmp_path):
+    cfg = load_config()
+    assert mpi_launcher_prefix(cfg) == "local" and tasks_for(cfg, 4000) == cfg["runner"]["mpi_ranks"]
+    cmd = lammps_command(tmp_path / "in.lammps", tmp_path / "log", ranks=2, launcher="local")
+    assert cmd[0].endswith("mpirun") and cmd[1:3] == ["-np", "2"]
+    assert lammps_command(tmp_path / "in.lammps", tmp_path / "log", ranks=1)[0].endswith("lmp")
+
+
+def test_srun_launcher_prefixes_lammps(tmp_path):
+    cfg = load_config(overrides=SRUN)
+    assert mpi_launcher_prefix(cfg) == "srun --mpi=pmi2"
+    cmd = lammps_command(tmp_path / "in.lammps", tmp_path / "log", ranks=4, launcher=mpi_launcher_prefix(cfg))
+    assert cmd[:4] == ["srun", "--mpi=pmi2", "-n", "4"] and cmd[4].endswith("lmp")
+    # one rank under srun is still a step of the job (accounted, killed with it)
+    assert launch_prefix("srun --mpi=pmi2", 1) == ["srun", "--mpi=pmi2", "-n", "1"]
+    assert launch_prefix("local", 3) is None
+
+
+def test_paper_run_size_by_hand():
+    cfg = load_config(PAPER, overrides=SRUN)
+    c = cfg["cluster"]
+    name = sorted(n for n in hss_runs_by_name(cfg) if "_N4000_" in n)[0]
+    run = find_hss_run(cfg, name)[1]
+    s = hss_setup(cfg, run)
+    work = (s.shear_steps + c["setup_chunks"] * s.compression_chunk_steps) * 4000
+    assert estimated_atom_steps(cfg, run) == work
+    # the README's 6.5e11 atom-steps per paper run (its shear), 21 CPU-hours at 1 rank's rate
+    assert 6.0e11 < s.shear_steps * 4000 < 7.0e11
+    size = hss_job_size(cfg, run)
+    assert size.tasks == math.ceil(4000 / c["atoms_per_task"]) == 4
+    seconds = work / (c["atom_steps_per_second_per_task"] * 4 * c["parallel_efficiency"])
+    assert size.estimated_seconds == pytest.approx(seconds)
+    assert size.runtime_minutes == math.ceil(seconds * c["runtime_safety_factor"] / 60)
+    assert size.mem_mb_per_cpu == c["mem_mb_per_task"] + math.ceil(c["mem_mb_per_atom"] * 4000 / 4)
+
+
+def test_size_clips_to_the_configured_bounds():
+    cfg = load_config(PAPER, overrides={**SRUN, "cluster": {"max_tasks": 3, "runtime_max_minutes": 60}})
+    run = find_hss_run(cfg, sorted(n for n in hss_runs_by_name(cfg) if "_N6000_" in n)[0])[1]
+    size = hss_job_size(cfg, run)
+    assert size.tasks == 3 and size.runtime_minutes == 60
+    small = load_config(REPO / "config" / "smoke.yaml", overrides=SRUN)
+    run = find_hss_run(small, sorted(hss_runs_by_name(small))[0])[1]
+    size = hss_job_size(small, run)
+    assert size.tasks == small["cluster"]["min_tasks"] == 2
+    assert size.runtime_minutes == small["cluster"]["runtime_min_minutes"]
+
+
+def test_slurm_profile_dry_run_lists_tasks_and_runtime(tmp_path):
+    from test_workflow import copy_workflow
+
+    root = copy_workflow(tmp_path)
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--profile", "config/profiles/slurm", "all",
+                          "--configfile", "config/paper.yaml"], cwd=root, capture_output=True, text=True, timeout=300)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text[-3000:]
+    jobs = re.findall(r"Job \d+: HSS run (\S+): (\d+) MPI tasks \(srun --mpi=pmi2\), (\d+) min, (\d+) MB/CPU", text)
+    counts = dict(re.findall(r"^(hss)\s+(\d+)$", text, re.M))
+    assert jobs and len({j[0] for j in jobs}) == int(counts["hss"])
+    cfg = load_config(root / "config" / "paper.yaml", overrides=SRUN)
+    for name, tasks, minutes, _ in jobs:
+        size = hss_job_size(cfg, find_hss_run(cfg, name)[1])
+        assert (int(tasks), int(minutes)) == (size.tasks, size.runtime_minutes), name
