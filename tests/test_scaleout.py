@@ -81,3 +81,17 @@ def test_slurm_profile_dry_run_lists_tasks_and_runtime(tmp_path):
     for name, tasks, minutes, _ in jobs:
         size = hss_job_size(cfg, find_hss_run(cfg, name)[1])
         assert (int(tasks), int(minutes)) == (size.tasks, size.runtime_minutes), name
+
+
+def test_sizing_per_stage_counts_shared_runs_once():
+    from shearcal.hss.sizing import sizing_markdown, sizing_rows, stage_runs
+
+    cfg = load_config(PAPER, overrides=SRUN)
+    rows = {r["stage"]: r for r in sizing_rows(cfg)}
+    stages = stage_runs(cfg)
+    unique = {name for runs in stages.values() for name, _ in runs}
+    assert rows["total (shared runs once)"]["jobs"] == len(unique)
+    assert rows["hss_runs"]["jobs"] == len(cfg["hss"]["runs"]) and rows["sweep"]["jobs"] == 30
+    per_stage = sum(r["core_hours_estimated"] for s, r in rows.items() if not s.startswith("total"))
+    assert rows["total (shared runs once)"]["core_hours_estimated"] <= per_stage + 1e-9
+    assert "| hss_runs | 3 | 4 |" in sizing_markdown(cfg)

@@ -46,6 +46,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ranks", type=int, default=1)
     p.add_argument("--launcher", default="local",
                    help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
+    p = sub.add_parser("sizing", help="HSS jobs, MPI tasks, runtime and core-hours per stage on a cluster")
+    p.add_argument("config", nargs="*", metavar="FILE", help="config overlay(s) on config/config.yaml")
     p = sub.add_parser("summary", help="gather run.nc files into summary.nc, summary.csv and summary.md")
     p.add_argument("--out", required=True)
     p.add_argument("--out-csv", required=True)
@@ -132,6 +134,11 @@ def main(argv: list[str] | None = None) -> int:
 
             settings = _settings(args, lambda cfg: settings_for(cfg, args.run))
             run_hss(settings, args.run, Path(args.out), Path(args.log), args.ranks, args.launcher)
+        elif args.command == "sizing":
+            from shearcal.hss.sizing import sizing_markdown
+
+            # the cluster's sizes whatever the overlay's launcher (the SLURM profile sets srun)
+            print(sizing_markdown(load_config(*args.config, overrides={"runner": {"launcher": "srun"}})), end="")
         elif args.command == "summary":
             from shearcal.hss.summary import write_summary_stage
 
