@@ -161,10 +161,18 @@ runner:
   launcher: local               # 'srun' on a SLURM cluster (config/profiles/slurm sets it)
   progress_every_s: 60
 cluster:                        # job sizes on a cluster (runner.launcher: srun); reruns nothing
-  srun_command: srun --mpi=pmi2 # the wheel's MPICH wires up via SLURM's PMI2 (--mpi=none: N 1-rank runs)
+  # the wheel's MPICH wires up via SLURM's PMI2 (--mpi=none: N separate 1-rank runs); its UCX
+  # netmod failed MPI_Init under srun in 3 of 63 tries on the test cluster ("UCX ERROR failed to
+  # unpack address, invalid bandwidth 0.00", cf. pmodels/mpich#7417), libfabric (ofi) in 0 of
+  # 55; --kill-on-bad-exit: a rank that dies ends the step (the other would wait for ever)
+  srun_command: env MPICH_CH4_NETMOD=ofi srun --mpi=pmi2 --kill-on-bad-exit=1
   # measured: plugin granular/paper, EPSD, 1 MPI rank, N = 4000, this project's 2-core machine
   # (docs/measured/default_engines.md; README "Cost"); 2 ranks scaled 1.801x = 0.90 efficiency
   atom_steps_per_second_per_task: 7.81e6
+  # under srun the wheel's MPICH sometimes never leaves MPI_Init (2 of 18 batch jobs on the test
+  # cluster, with ofi or UCX alike): a launch silent this long is stopped and started again
+  start_timeout_s: 120
+  start_attempts: 3
   parallel_efficiency: 0.9
   atoms_per_task: 1000          # N = 4000 -> 4 tasks; small boxes -> min_tasks
   min_tasks: 2

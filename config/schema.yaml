@@ -226,7 +226,7 @@ properties:
   cluster:
     type: object
     additionalProperties: false
-    required: [srun_command, atom_steps_per_second_per_task, parallel_efficiency, atoms_per_task, min_tasks,
+    required: [srun_command, atom_steps_per_second_per_task, start_timeout_s, start_attempts, parallel_efficiency, atoms_per_task, min_tasks,
                max_tasks, runtime_safety_factor, runtime_min_minutes, runtime_max_minutes, setup_chunks,
                mem_mb_per_task, mem_mb_per_atom]
     description: >
@@ -238,9 +238,10 @@ properties:
         type: string
         minLength: 1
         description: >
-          the launcher prefix; the runner appends '-n <tasks>' and the LAMMPS command line.
-          'srun --mpi=pmi2': the mpich wheel's ranks find each other through SLURM's PMI2
-          ('--mpi=none' starts <tasks> independent 1-rank runs)
+          the launcher prefix (words, split like a shell); the runner appends '-n <tasks>' and
+          the LAMMPS command line. 'srun --mpi=pmi2': the mpich wheel's ranks find each other
+          through SLURM's PMI2 ('--mpi=none' starts <tasks> independent 1-rank runs); a leading
+          'env NAME=value' sets the ranks' environment (srun passes it on)
       atom_steps_per_second_per_task:
         type: number
         exclusiveMinimum: 0
@@ -249,6 +250,18 @@ properties:
           measured speed of one MPI rank [atom-steps/s] (docs/measured/default_engines.md:
           plugin, EPSD, 1 rank, N = 4000, this project's 2-core machine); runtime estimates
           divide by it
+      start_timeout_s:
+        type: number
+        minimum: 0
+        maximum: 86400
+        description: >
+          seconds a LAMMPS launched by the cluster launcher may take to print its banner (all
+          ranks past MPI_Init) before it is stopped and launched again [s]; 0 = no watch
+      start_attempts:
+        type: integer
+        minimum: 1
+        maximum: 100
+        description: "launches tried when the start-up hangs (cluster.start_timeout_s) [1]"
       parallel_efficiency:
         type: number
         exclusiveMinimum: 0

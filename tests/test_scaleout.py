@@ -28,9 +28,11 @@ def test_local_launcher_is_the_wheels_mpiexec(tmp_path):
 
 def test_srun_launcher_prefixes_lammps(tmp_path):
     cfg = load_config(overrides=SRUN)
-    assert mpi_launcher_prefix(cfg) == "srun --mpi=pmi2"
+    assert mpi_launcher_prefix(cfg) == cfg["cluster"]["srun_command"]
+    assert "--mpi=pmi2" in cfg["cluster"]["srun_command"].split()  # one rank-set over SLURM's PMI2
     cmd = lammps_command(tmp_path / "in.lammps", tmp_path / "log", ranks=4, launcher=mpi_launcher_prefix(cfg))
-    assert cmd[:4] == ["srun", "--mpi=pmi2", "-n", "4"] and cmd[4].endswith("lmp")
+    words = cfg["cluster"]["srun_command"].split()
+    assert cmd[:len(words) + 2] == [*words, "-n", "4"] and cmd[len(words) + 2].endswith("lmp")
     # one rank under srun is still a step of the job (accounted, killed with it)
     assert launch_prefix("srun --mpi=pmi2", 1) == ["srun", "--mpi=pmi2", "-n", "1"]
     assert launch_prefix("local", 3) is None
@@ -74,7 +76,7 @@ def test_slurm_profile_dry_run_lists_tasks_and_runtime(tmp_path):
                           "--configfile", "config/paper.yaml"], cwd=root, capture_output=True, text=True, timeout=300)
     text = out.stdout + out.stderr
     assert out.returncode == 0, text[-3000:]
-    jobs = re.findall(r"Job \d+: HSS run (\S+): (\d+) MPI tasks \(srun --mpi=pmi2\), (\d+) min, (\d+) MB/CPU", text)
+    jobs = re.findall(r"Job \d+: HSS run (\S+): (\d+) MPI tasks, (\d+) min, (\d+) MB/CPU", text)
     counts = dict(re.findall(r"^(hss)\s+(\d+)$", text, re.M))
     assert jobs and len({j[0] for j in jobs}) == int(counts["hss"])
     cfg = load_config(root / "config" / "paper.yaml", overrides=SRUN)
@@ -95,3 +97,36 @@ def test_sizing_per_stage_counts_shared_runs_once():
     per_stage = sum(r["core_hours_estimated"] for s, r in rows.items() if not s.startswith("total"))
     assert rows["total (shared runs once)"]["core_hours_estimated"] <= per_stage + 1e-9
     assert "| hss_runs | 3 | 4 |" in sizing_markdown(cfg)
+
+
+FAKE_LAUNCHER = """#!/bin/bash
+# a launcher that hangs silently (as MPI_Init under srun sometimes does) on its first N calls
+n=$(cat "$0.count" 2>/dev/null || echo 0); echo $((n + 1)) > "$0.count"
+if [ "$n" -lt "$HANG_CALLS" ]; then exec sleep 600; fi
+shift 2  # -n <ranks>
+exec "$@"
+"""
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("hang_calls, status", [(1, "ok"), (5, "failed")])
+def test_a_silent_launch_is_stopped_and_started_again(tmp_path, monkeypatch, hang_calls, status):
+    import io
+
+    from shearcal.core.runner import START_ATTEMPTS_ENV, START_TIMEOUT_ENV, run_lammps
+
+    launcher = tmp_path / "launcher.sh"
+    launcher.write_text(FAKE_LAUNCHER)
+    launcher.chmod(0o755)
+    (tmp_path / "in.lammps").write_text('print "SHEARCAL_DONE"\n')
+    monkeypatch.setenv("HANG_CALLS", str(hang_calls))
+    monkeypatch.setenv(START_TIMEOUT_ENV, "3")
+    monkeypatch.setenv(START_ATTEMPTS_ENV, "2")
+    progress = io.StringIO()
+    res = run_lammps(tmp_path / "in.lammps", tmp_path / "log.lammps", ranks=1, launcher=str(launcher),
+                     progress_stream=progress)
+    assert res.status == status, res.reason
+    assert "MPI start-up hung" in progress.getvalue()
+    assert (tmp_path / "launcher.sh.count").read_text().strip() == "2"  # two launches, either way
+    if status == "failed":
+        assert "MPI start-up hung" in res.reason

@@ -1,6 +1,6 @@
 """HSS runs on a live SLURM cluster (issue 15): the project's SLURM profile submits a smoke run as a
 2-task MPI job through snakemake-executor-plugin-slurm; LAMMPS runs on 2 ranks started by
-``srun --mpi=pmi2``; its run.nc equals a local 2-rank run's bit for bit; a job killed by the
+``srun --mpi=pmi2`` (``cluster.srun_command``); its run.nc equals a local 2-rank run's bit for bit; a job killed by the
 scheduler is reported with its log and resumes from its restart files when resubmitted.
 
 The cluster (munged, slurmctld, slurmd) is the test's own (tests/slurm_cluster.py), started
@@ -142,7 +142,7 @@ def test_hss_job_runs_on_two_srun_ranks(cluster, slurm_run):
     assert re.search(r"Loop time of \S+ on 2 procs", log)
     ds = xr.open_dataset(root / RUN_NC)
     assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
-    assert ds.attrs["mpi_launcher"] == "srun --mpi=pmi2" and int(ds.attrs["mpi_ranks"]) == 2
+    assert ds.attrs["mpi_launcher"] == _cfg["cluster"]["srun_command"] and int(ds.attrs["mpi_ranks"]) == 2
     job_id = ds.attrs["slurm_job_id"]
     assert job_id, "the HSS job did not run inside a SLURM job"
     info = _job_info(cluster, job_id)
@@ -174,19 +174,24 @@ def test_cancelled_job_is_reported_and_resumes(cluster, slurm_run, tmp_path_fact
     resumes from the restart files and its rows up to the restart are the uninterrupted run's."""
     root = _tree(tmp_path_factory.mktemp("cancelled"))
     cmd = _slurm_command(cluster, RUN_NC)
-    proc = subprocess.Popen(cmd, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=cluster.env)
+    out_file = root / "snakemake_cancelled.out"  # a file, not a pipe nobody reads while we wait
+    with open(out_file, "w") as out:
+        proc = subprocess.Popen(cmd, cwd=root, stdout=out, stderr=subprocess.STDOUT, text=True, env=cluster.env)
     restart = root / f"results/smoke/hss/{RUN}/work/restart.shear.b"  # the second restart of the shear
-    deadline = time.monotonic() + 180
+    deadline = time.monotonic() + 240
     while not restart.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert restart.exists(), "no restart file before the deadline"
-    jobs = cluster.job_ids()
-    assert len(jobs) >= 1
-    running = [j for j in jobs if _job_info(cluster, j).get("JobState") == "RUNNING"]
+    if not restart.exists():
+        proc.kill()
+        proc.wait()
+        rule_log = root / f"logs/smoke/hss/{RUN}.log"
+        pytest.fail(f"no {restart.name} before the deadline:\n{out_file.read_text()[-3000:]}\n"
+                    f"{rule_log.read_text()[-2000:] if rule_log.exists() else ''}\n{cluster.daemon_logs()}")
+    running = [j for j in cluster.job_ids() if _job_info(cluster, j).get("JobState") == "RUNNING"]
     assert len(running) == 1, cluster.squeue()
     cluster.scancel(running[0])
-    text, _ = proc.communicate(timeout=180)
+    proc.wait(timeout=240)
+    text = out_file.read_text()
     assert proc.returncode != 0, text[-3000:]
     assert not (root / RUN_NC).exists(), "the run finished before scancel reached it"
     assert _job_info(cluster, running[0])["JobState"] == "CANCELLED"

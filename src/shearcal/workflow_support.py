@@ -15,7 +15,7 @@ import os
 
 from shearcal.core.atomic import netcdf_is_readable
 from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
-from shearcal.core.runner import PROGRESS_ENV
+from shearcal.core.runner import PROGRESS_ENV, START_ATTEMPTS_ENV, START_TIMEOUT_ENV
 
 # runner keys that change a run's LAMMPS input or its status (its rerun trigger); the others
 # (ranks, progress cadence) change neither the physics nor the verdict
@@ -35,6 +35,11 @@ def load_workflow_config(workflow) -> dict:
         raise SystemExit(f"shearcal: {exc}") from None
     # how often a job prints progress is display, not physics: it travels in the environment
     os.environ[PROGRESS_ENV] = str(config["runner"]["progress_every_s"])
+    # so is how a cluster launch is watched (cluster.start_timeout_s, start_attempts)
+    cluster = config.get("cluster") or {}
+    if "start_timeout_s" in cluster:
+        os.environ[START_TIMEOUT_ENV] = str(cluster["start_timeout_s"])
+        os.environ[START_ATTEMPTS_ENV] = str(cluster["start_attempts"])
     return config
 
 

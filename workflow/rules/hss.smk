@@ -11,7 +11,7 @@ localrules:
 rule hss:
     """One HSS run: compress, shear at constant mean pressure, record run.nc with its status."""
     message:
-        "HSS run {wildcards.run}: {resources.tasks} MPI tasks ({resources.mpi}), {resources.runtime} min, {resources.mem_mb_per_cpu} MB/CPU"
+        "HSS run {wildcards.run}: {resources.tasks} MPI tasks, {resources.runtime} min, {resources.mem_mb_per_cpu} MB/CPU"
     input:
         templates=expand("lammps_inputs/hss/{stage}.in", stage=HSS_STAGES),
     output:

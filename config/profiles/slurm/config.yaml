@@ -16,6 +16,6 @@ default-resources:
   slurm_partition: "compute"
   runtime: 60
   mem_mb_per_cpu: 2000
-# SLURM's own requeue of a failed or preempted job: a rerun resumes from the run's restart files
-# (results/<profile>/hss/<run>/work/)
-slurm-requeue: false
+# A job killed by the scheduler (scancel, preemption, its runtime) resumes from its restart files
+# (results/<profile>/hss/<run>/work/) when resubmitted: rerun the command, or let SLURM requeue
+# it (slurm-requeue: true) where the site allows.

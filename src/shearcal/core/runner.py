@@ -12,12 +12,13 @@ import re
 import resource
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from shearcal.core.lammps_env import lammps_environment, lmp_binary, mpirun_binary
-from shearcal.core.lifetime import bound_to_this_process, popen_options
+from shearcal.core.lifetime import bound_to_this_process, kill_tree, popen_options
 from shearcal.core.scaleout import LOCAL, launch_prefix
 
 _LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
@@ -56,6 +57,24 @@ class LammpsResult:
 DEFAULT_PROGRESS_EVERY_S = 30.0
 # runner.progress_every_s travels in the environment: display, not physics, it must rerun nothing
 PROGRESS_ENV = "SHEARCAL_PROGRESS_EVERY_S"
+
+
+# cluster.start_timeout_s / start_attempts travel the same way (how a launch is watched, not
+# what it computes): set by the Snakefile, passed on by sbatch --export=ALL
+START_TIMEOUT_ENV = "SHEARCAL_START_TIMEOUT_S"
+START_ATTEMPTS_ENV = "SHEARCAL_START_ATTEMPTS"
+BANNER = "LAMMPS ("  # LAMMPS's first line, printed once MPI_Init has returned on every rank
+
+
+def start_watch() -> tuple[float | None, int]:
+    """(seconds LAMMPS may take to print its banner, launches to try) from the environment;
+    (None, 1) when unset: no watch."""
+    try:
+        timeout = float(os.environ[START_TIMEOUT_ENV])
+        attempts = int(os.environ.get(START_ATTEMPTS_ENV, "1"))
+    except (KeyError, ValueError):
+        return None, 1
+    return (timeout if timeout > 0 else None), max(1, attempts)
 
 
 def progress_every_s() -> float:
@@ -128,14 +147,29 @@ def run_lammps(
     start = time.monotonic()
     # children's rusage includes the MPI ranks once mpirun has reaped them and we have reaped it
     cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    lines: list[str] = []
-    proc = subprocess.Popen(
-        cmd, cwd=input_file.parent, env=env, stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT, text=True, bufsize=1, pass_fds=keep_fds, **popen_options(),
-    )
-    with bound_to_this_process(proc):
-        _stream(proc, lines, total_steps, progress_every, label, progress_stream, start)
-        returncode = proc.wait()
+    # Under srun, the wheel's MPICH sometimes never leaves MPI_Init (both ranks spinning, no
+    # output: 2 of 18 jobs on the one-host test cluster): a launch that prints no banner within
+    # the start timeout is killed and started again. Nothing has been written by then.
+    timeout, attempts = start_watch() if launcher != LOCAL else (None, 1)
+    for attempt in range(1, attempts + 1):
+        lines: list[str] = []
+        proc = subprocess.Popen(
+            cmd, cwd=input_file.parent, env=env, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True, bufsize=1, pass_fds=keep_fds, **popen_options(),
+        )
+        hung = threading.Event()
+        watch = _start_watch(proc, lines, timeout, hung) if timeout else None
+        with bound_to_this_process(proc):
+            _stream(proc, lines, total_steps, progress_every, label, progress_stream, start)
+            returncode = proc.wait()
+        if watch is not None:
+            watch.cancel()
+        if not hung.is_set():
+            break
+        note = (f"LAMMPS printed no banner within {timeout:.0f} s of its launch (MPI start-up hung); "
+                f"killed, attempt {attempt} of {attempts}")
+        print(f"[{label}] {note}", file=progress_stream, flush=True)
+        lines.append(f"SHEARCAL_FAIL {note}")
     wall = time.monotonic() - start
     cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
@@ -157,6 +191,25 @@ def run_lammps(
         pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu, stages=stages,
         launcher=launcher,
     )
+
+
+def _start_watch(proc, lines: list[str], timeout: float, hung: threading.Event) -> threading.Timer:
+    """Stop ``proc`` if no line of ``lines`` is LAMMPS's banner after ``timeout`` s: SIGTERM
+    first (srun passes it to the step's tasks, which are slurmstepd's children, not its own, and
+    ends the step), then the whole tree."""
+    def check() -> None:
+        if not any(ln.startswith(BANNER) for ln in lines) and proc.poll() is None:
+            hung.set()
+            proc.terminate()
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                kill_tree(proc)
+
+    timer = threading.Timer(timeout, check)
+    timer.daemon = True
+    timer.start()
+    return timer
 
 
 def _stream(proc, lines, total_steps, progress_every, label, progress_stream, start) -> None:
