@@ -8,9 +8,10 @@ once for this module and always stopped. Debian's slurm-wlm and munge come from
 ``make slurm-deps`` (``make test`` runs it); without them this test FAILS, with the command to
 run, unless ``SHEARCAL_SKIP_SLURM=1`` says to skip it.
 
-Why bitwise: both paths run the same binary, input and 1 x 1 x 2 decomposition; only the way
-the two ranks are started differs (hydra's mpiexec or SLURM's PMI2), which changes no
-arithmetic (the reductions are the same 2-rank MPICH reductions).
+Why bitwise: both paths run the same binary, input and 1 x 1 x 2 decomposition; only how the
+two ranks start and talk differs (hydra's mpiexec and UCX locally, SLURM's PMI2 and libfabric
+under srun), which changes no arithmetic: messages carry the same doubles, and the reductions
+are MPICH's same 2-rank algorithms. Round-off tolerance would hide a real difference here.
 """
 
 from __future__ import annotations
@@ -46,6 +47,8 @@ hss:
     - {sliding_friction: 0.25, rolling_friction: 0.2, particles: 250, strain: 1.0}
 runner:
   mpi_ranks: 2
+cluster:
+  start_timeout_s: 30   # a hung MPI start-up (the second job of a fresh cluster, often) costs 30 s
 """
 _cfg = load_config(REPO / "config" / "smoke.yaml", overrides=yaml.safe_load(OVERLAY))
 RUN = hss_run_name(resolve_hss_run(_cfg, 0))
