@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.shearcal-installed
 PLUGIN := $(VENV)/lib/shearcal/shearcal_granular.so
 CORES  ?= 2
 
-.PHONY: setup all test smoke lint clean-results slurm-deps
+.PHONY: setup all test smoke lint snapshots clean-results slurm-deps
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -46,6 +46,11 @@ test: setup slurm-deps
 
 smoke: setup
 	$(VENV)/bin/snakemake --cores $(CORES) all --configfile config/smoke.yaml
+
+# docs/measured/<profile>_*: the report.snapshot_files of results/<profile>/, stamped (rule snapshots);
+# builds whatever is missing first. PROFILE_ARGS: e.g. --configfile config/smoke.yaml
+snapshots: setup
+	$(VENV)/bin/snakemake --cores $(CORES) snapshots --forcerun snapshots $(PROFILE_ARGS)
 
 lint: setup
 	$(VENV)/bin/snakemake --lint

@@ -24,9 +24,20 @@ def hss_size(wildcards):
     return hss_job_size(CFG, hss_run_of(wildcards.run))
 
 
+def ft4_tasks(wildcards):
+    """MPI tasks of FT4 run {ft4run}: runner.mpi_ranks locally, else from its bed's particles."""
+    run = ft4_runs_by_name(CFG)[wildcards.ft4run]
+    return tasks_for(CFG, ft4_setup(CFG, run).bed_particles_estimate)
+
+
 def hss_job_settings(wildcards):
     """The JSON settings of one HSS job: its params entry and its only source of physics."""
     return as_json(hss_settings(CFG, hss_run_of(wildcards.run)))
+
+
+def network_job_settings(wildcards):
+    """The JSON settings of one network continuation: its HSS run's and the dump's."""
+    return as_json(network_settings(CFG, hss_run_of(wildcards.run)))
 
 
 def recommended_run_figures(wildcards):
