@@ -47,6 +47,8 @@ hss:
     - {sliding_friction: 0.25, rolling_friction: 0.2, particles: 250, strain: 1.0}
 runner:
   mpi_ranks: 2
+networks:
+  runs: []              # the smoke profile's continue runs this overlay leaves out
 cluster:
   start_timeout_s: 30   # a hung MPI start-up (the second job of a fresh cluster, often) costs 30 s
 """
