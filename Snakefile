@@ -12,6 +12,10 @@ from shearcal.hss.render import HSS_STAGES
 from shearcal.ft4.render import FT4_STAGES
 from shearcal.ft4.naming import FT4_RUN_WILDCARD, ft4_runs_by_name, wall_friction_runs
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
+from shearcal.benchmark.engines import benchmark_cores
+from shearcal.core.scaleout import mpi_launcher_prefix, tasks_for
+from shearcal.ft4.setup import ft4_setup
+from shearcal.hss.setup import hss_job_size
 from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml, sweep_runs,
                                   recommended_settings, resolve_hss_run, study_run_names, uses_recommended)
 from shearcal.core.config import network_runs
@@ -42,6 +46,9 @@ PROFILE = CFG["profile"]
 RESULTS = f"results/{PROFILE}"
 LOGS = f"logs/{PROFILE}"
 BENCH = f"benchmarks/{PROFILE}"
+# How LAMMPS jobs start their ranks: 'local' (the wheel's mpiexec) or e.g. 'srun --mpi=pmi2'
+# (runner.launcher; the SLURM profile sets it). A resource, not a param: it reruns nothing.
+MPI_LAUNCHER = mpi_launcher_prefix(CFG)
 # The runs listed under hss.runs (studies add theirs through their own tables).
 HSS_RUN_LIST_ORDERED = [hss_run_name(resolve_hss_run(CFG, i)) for i in range(len(CFG["hss"]["runs"]))]
 HSS_RUN_LIST = sorted(set(HSS_RUN_LIST_ORDERED))

@@ -44,12 +44,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="run.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
+    p.add_argument("--launcher", default="local",
+                   help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
+    p = sub.add_parser("sizing", help="HSS jobs, MPI tasks, runtime and core-hours per stage on a cluster")
+    p.add_argument("config", nargs="*", metavar="FILE", help="config overlay(s) on config/config.yaml")
     p = sub.add_parser("ft4-run", help="run one FT4 shear-cell simulation: run.nc")
     _add_settings(p)
     p.add_argument("--run", required=True, help="FT4 run name")
     p.add_argument("--out", required=True, help="run.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
+    p.add_argument("--launcher", default="local",
+                   help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
     p = sub.add_parser("ft4-table", help="Table 6 (torque and local mu* beside HSS) and Figs. 9-12 from FT4 run.nc files")
     _add_settings(p)
     p.add_argument("--hss-summary", required=True, help="hss/summary.nc (the HSS column)")
@@ -70,6 +76,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="contacts.nc to write")
     p.add_argument("--log", required=True, help="LAMMPS log file")
     p.add_argument("--ranks", type=int, default=1)
+    p.add_argument("--launcher", default="local",
+                   help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
     p = sub.add_parser("networks", help="HSS force networks: networks.nc, fabric.md, Figs. 8 and 9 from contacts.nc files")
     _add_settings(p)
     for opt in ("--out-nc", "--out-md", "--out-fig8", "--out-fig9"):
@@ -169,11 +177,16 @@ def main(argv: list[str] | None = None) -> int:
             from shearcal.hss.run import run_hss, settings_for
 
             settings = _settings(args, lambda cfg: settings_for(cfg, args.run))
-            run_hss(settings, args.run, Path(args.out), Path(args.log), args.ranks)
+            run_hss(settings, args.run, Path(args.out), Path(args.log), args.ranks, args.launcher)
+        elif args.command == "sizing":
+            from shearcal.hss.sizing import sizing_markdown
+
+            # the cluster's sizes whatever the overlay's launcher (the SLURM profile sets srun)
+            print(sizing_markdown(load_config(*args.config, overrides={"runner": {"launcher": "srun"}})), end="")
         elif args.command == "ft4-run":
             from shearcal.ft4.run import run_ft4
 
-            run_ft4(_settings(args, lambda c: {}), args.run, Path(args.out), Path(args.log), args.ranks)
+            run_ft4(_settings(args, lambda c: {}), args.run, Path(args.out), Path(args.log), args.ranks, args.launcher)
         elif args.command == "ft4-table":
             from shearcal.ft4.stage import write_table6
 
@@ -193,7 +206,8 @@ def main(argv: list[str] | None = None) -> int:
             from shearcal.core.config import find_hss_run
 
             settings = _settings(args, lambda cfg: ws.network_settings(cfg, find_hss_run(cfg, args.run)[1]))
-            ds = run_network_contacts(settings, args.run, Path(args.hss_run), Path(args.out), Path(args.log), args.ranks)
+            ds = run_network_contacts(settings, args.run, Path(args.hss_run), Path(args.out), Path(args.log), args.ranks,
+                                      args.launcher)
             print(f"[{args.run}] contacts {ds.attrs['status']} {ds.attrs.get('status_reason', '')}".rstrip())
         elif args.command == "networks":
             from shearcal.hss.network_figures import run_networks

@@ -19,6 +19,17 @@ def hss_run_of(name):
     return find_hss_run(CFG, name, recommended_now())[1]
 
 
+def hss_size(wildcards):
+    """Tasks, runtime and memory of HSS job {run} (shearcal.hss.setup.hss_job_size)."""
+    return hss_job_size(CFG, hss_run_of(wildcards.run))
+
+
+def ft4_tasks(wildcards):
+    """MPI tasks of FT4 run {ft4run}: runner.mpi_ranks locally, else from its bed's particles."""
+    run = ft4_runs_by_name(CFG)[wildcards.ft4run]
+    return tasks_for(CFG, ft4_setup(CFG, run).bed_particles_estimate)
+
+
 def hss_job_settings(wildcards):
     """The JSON settings of one HSS job: its params entry and its only source of physics."""
     return as_json(hss_settings(CFG, hss_run_of(wildcards.run)))

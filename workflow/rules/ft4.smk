@@ -2,6 +2,11 @@
 # (physics, cell, loading), then Table 6 and the figures. Stage target: ft4.
 # Runs are named by shearcal.ft4.naming.ft4_run_name; FT4_RUNS are the configured ones.
 
+# post-processing: never a cluster job
+localrules:
+    ft4_table,
+    ft4,
+
 
 rule ft4_run:
     """One FT4 cell: fill, consolidate (mu = mu_w = 0), shear; run.nc with its status."""
@@ -18,13 +23,18 @@ rule ft4_run:
     params:
         settings=lambda w: as_json(ft4_settings(CFG, w.ft4run)),
         lammps_log=lambda w: f"{LOGS}/ft4/{w.ft4run}.lammps.log",
-    threads: CFG["runner"]["mpi_ranks"]
+    # launched like an HSS run (runner.launcher); tasks from the bed's particles (cluster:);
+    # the runtime stays a fixed day until an FT4 rate is measured
+    threads: lambda w: ft4_tasks(w)
     resources:
+        mpi=MPI_LAUNCHER,
+        tasks=lambda w: ft4_tasks(w),
+        cpus_per_task=1,
         mem_mb=2000,
         runtime=60 * 24,
     shell:
         "exec python -m shearcal ft4-run --settings {params.settings:q} --run {wildcards.ft4run} "
-        "--out {output.nc} --log {params.lammps_log} --ranks {threads} >> {log} 2>&1"
+        "--out {output.nc} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} >> {log} 2>&1"
 
 
 rule ft4_table:

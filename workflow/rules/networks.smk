@@ -2,6 +2,10 @@
 # end restart with contact dumps (the run itself untouched), then the PDFs and fabric.
 # Stage target: networks.
 
+# post-processing: never a cluster job
+localrules:
+    networks,
+
 
 rule network_contacts:
     """Contacts of one finished HSS run over a continuation of its steady shear (contacts.nc)."""
@@ -20,13 +24,18 @@ rule network_contacts:
     params:
         settings=network_job_settings,
         lammps_log=lambda w: f"{LOGS}/networks/{w.run}.lammps.log",
-    threads: CFG["runner"]["mpi_ranks"]
+    # launched like its HSS run (runner.launcher, the same tasks)
+    threads: lambda w: hss_size(w).tasks
     resources:
+        mpi=MPI_LAUNCHER,
+        tasks=lambda w: hss_size(w).tasks,
+        cpus_per_task=1,
         mem_mb=lambda w: 500 + hss_run_of(w.run)["particles"] // 2,
         runtime=60 * 4,
     shell:
         "exec python -m shearcal network-contacts --settings {params.settings:q} --run {wildcards.run} "
-        "--hss-run {input.nc} --out {output.nc} --log {params.lammps_log} --ranks {threads} >> {log} 2>&1"
+        "--hss-run {input.nc} --out {output.nc} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} "
+        ">> {log} 2>&1"
 
 
 rule networks:

@@ -2,6 +2,12 @@
 # outputs of the stages in this profile's DAG (the plan: shearcal.workflow_support.report_plan);
 # the others read "not run". Stage targets: report (in all) and snapshots (docs/measured/).
 
+# post-processing: never a cluster job
+localrules:
+    reproduction_report,
+    report,
+    snapshots,
+
 
 rule reproduction_report:
     """reproduction.md, Tables 3-8 in the paper's layout with verdicts, Figs. 7-13 (or 'not run')."""

@@ -12,12 +12,14 @@ import re
 import resource
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from shearcal.core.lammps_env import lammps_environment, lmp_binary, mpirun_binary
-from shearcal.core.lifetime import bound_to_this_process, popen_options
+from shearcal.core.lifetime import bound_to_this_process, kill_tree, popen_options
+from shearcal.core.scaleout import LOCAL, launch_prefix
 
 _LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _STEP_RE = re.compile(r"^\s+(\d+)\s+[0-9.eE+-]+\s")
@@ -41,6 +43,7 @@ class LammpsResult:
     sections: dict[str, float] = field(default_factory=dict)
     cpu_time: float = float("nan")  # s, user + system of mpirun and its ranks
     stages: list[str] = field(default_factory=list)  # the input's SHEARCAL_STAGE lines, in order
+    launcher: str = LOCAL  # how the ranks were started ('local' or the launcher prefix)
 
     @property
     def atom_steps_per_cpu_second(self) -> float:
@@ -56,6 +59,24 @@ DEFAULT_PROGRESS_EVERY_S = 30.0
 PROGRESS_ENV = "SHEARCAL_PROGRESS_EVERY_S"
 
 
+# cluster.start_timeout_s / start_attempts travel the same way (how a launch is watched, not
+# what it computes): set by the Snakefile, passed on by sbatch --export=ALL
+START_TIMEOUT_ENV = "SHEARCAL_START_TIMEOUT_S"
+START_ATTEMPTS_ENV = "SHEARCAL_START_ATTEMPTS"
+BANNER = "LAMMPS ("  # LAMMPS's first line, printed once MPI_Init has returned on every rank
+
+
+def start_watch() -> tuple[float | None, int]:
+    """(seconds LAMMPS may take to print its banner, launches to try) from the environment;
+    (None, 1) when unset: no watch."""
+    try:
+        timeout = float(os.environ[START_TIMEOUT_ENV])
+        attempts = int(os.environ.get(START_ATTEMPTS_ENV, "1"))
+    except (KeyError, ValueError):
+        return None, 1
+    return (timeout if timeout > 0 else None), max(1, attempts)
+
+
 def progress_every_s() -> float:
     """Seconds between progress lines (runner.progress_every_s, from the environment)."""
     try:
@@ -64,11 +85,18 @@ def progress_every_s() -> float:
         return DEFAULT_PROGRESS_EVERY_S
 
 
-def lammps_command(input_file: Path, log_file: Path, ranks: int, omp_threads: int = 1) -> list[str]:
+def lammps_command(input_file: Path, log_file: Path, ranks: int, omp_threads: int = 1,
+                   launcher: str = LOCAL) -> list[str]:
+    """LAMMPS's command line: on ``ranks`` ranks by the wheel's mpiexec (``launcher`` 'local'),
+    or by ``<launcher> -n <ranks>`` (e.g. 'srun --mpi=pmi2' inside a SLURM allocation; also on
+    one rank there, so that the step is accounted to the job). :mod:`shearcal.core.scaleout`."""
     lmp = [str(lmp_binary()), "-in", str(Path(input_file).resolve()), "-log", str(Path(log_file).resolve()), "-nocite"]
     if omp_threads > 1:
         # OPENMP package: /omp variants where they exist (pair granular has none).
         lmp += ["-sf", "omp", "-pk", "omp", str(omp_threads)]
+    prefix = launch_prefix(launcher, ranks)
+    if prefix is not None:
+        return [*prefix, *lmp]
     if ranks > 1:
         return [str(mpirun_binary()), "-np", str(ranks), *lmp]
     return lmp
@@ -104,29 +132,45 @@ def run_lammps(
     label: str = "",
     progress_stream=sys.stderr,
     keep_fds: tuple[int, ...] = (),
+    launcher: str = LOCAL,
     shear_marker: str | None = None,
 ) -> LammpsResult:
     """Run LAMMPS on ``input_file``; stream progress lines; classify the outcome.
 
     LAMMPS does not outlive this process (:mod:`shearcal.core.lifetime`). ``keep_fds``: open
     files LAMMPS inherits, such as the work directory's lock, so that it stays held until
-    LAMMPS itself has exited.
+    LAMMPS itself has exited. ``launcher``: how the ranks start (:func:`lammps_command`).
     """
     log_file.parent.mkdir(parents=True, exist_ok=True)
-    cmd = lammps_command(input_file, log_file, ranks, omp_threads)
+    cmd = lammps_command(input_file, log_file, ranks, omp_threads, launcher)
     env = lammps_environment()
     env["OMP_NUM_THREADS"] = str(omp_threads)
     start = time.monotonic()
     # children's rusage includes the MPI ranks once mpirun has reaped them and we have reaped it
     cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    lines: list[str] = []
-    proc = subprocess.Popen(
-        cmd, cwd=input_file.parent, env=env, stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT, text=True, bufsize=1, pass_fds=keep_fds, **popen_options(),
-    )
-    with bound_to_this_process(proc):
-        _stream(proc, lines, total_steps, progress_every, label, progress_stream, start, shear_marker)
-        returncode = proc.wait()
+    # Under srun, the wheel's MPICH sometimes never leaves MPI_Init (both ranks spinning, no
+    # output: 2 of 18 jobs on the one-host test cluster): a launch that prints no banner within
+    # the start timeout is killed and started again. Nothing has been written by then.
+    timeout, attempts = start_watch() if launcher != LOCAL else (None, 1)
+    for attempt in range(1, attempts + 1):
+        lines: list[str] = []
+        proc = subprocess.Popen(
+            cmd, cwd=input_file.parent, env=env, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True, bufsize=1, pass_fds=keep_fds, **popen_options(),
+        )
+        hung = threading.Event()
+        watch = _start_watch(proc, lines, timeout, hung) if timeout else None
+        with bound_to_this_process(proc):
+            _stream(proc, lines, total_steps, progress_every, label, progress_stream, start, shear_marker)
+            returncode = proc.wait()
+        if watch is not None:
+            watch.cancel()
+        if not hung.is_set():
+            break
+        note = (f"LAMMPS printed no banner within {timeout:.0f} s of its launch (MPI start-up hung); "
+                f"killed, attempt {attempt} of {attempts}")
+        print(f"[{label}] {note}", file=progress_stream, flush=True)
+        lines.append(f"SHEARCAL_FAIL {note}")
     wall = time.monotonic() - start
     cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
@@ -146,7 +190,27 @@ def run_lammps(
         last_loop_time=float(last.group(1)) if last else float("nan"),
         last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
         pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu, stages=stages,
+        launcher=launcher,
     )
+
+
+def _start_watch(proc, lines: list[str], timeout: float, hung: threading.Event) -> threading.Timer:
+    """Stop ``proc`` if no line of ``lines`` is LAMMPS's banner after ``timeout`` s: SIGTERM
+    first (srun passes it to the step's tasks, which are slurmstepd's children, not its own, and
+    ends the step), then the whole tree."""
+    def check() -> None:
+        if not any(ln.startswith(BANNER) for ln in lines) and proc.poll() is None:
+            hung.set()
+            proc.terminate()
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                kill_tree(proc)
+
+    timer = threading.Timer(timeout, check)
+    timer.daemon = True
+    timer.start()
+    return timer
 
 
 def _stream(proc, lines, total_steps, progress_every, label, progress_stream, start, shear_marker=None) -> None:

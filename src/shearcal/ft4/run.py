@@ -27,6 +27,7 @@ from shearcal.core.lammps_env import lammps_version
 from shearcal.core.lifetime import watch_parent
 from shearcal.core.provenance import git_commit
 from shearcal.core.runner import progress_every_s, run_lammps
+from shearcal.core.scaleout import LOCAL
 from shearcal.core.workdir import own_workdir
 from shearcal.ft4 import analysis
 from shearcal.ft4.geometry import check_geometry, write_head_data
@@ -40,7 +41,7 @@ from shearcal.ft4.setup import ft4_setup
 HEAD_DENSITY_FACTOR = 1.0e6
 
 
-def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int) -> xr.Dataset:
+def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int, launcher: str = LOCAL) -> xr.Dataset:
     """Simulate FT4 run ``name`` (its settings: the run, material, contact) and write ``out_nc``."""
     out_nc = Path(out_nc)
     config, run = settings, settings["run"]
@@ -68,7 +69,7 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int)
         input_file = workdir / ("in.resume.lammps" if resume else "in.lammps")
         input_file.write_text(text)
         result = run_lammps(input_file, Path(log_file).resolve(), ranks=ranks, total_steps=setup.shear_steps,
-                            progress_every=progress_every_s(), label=name, keep_fds=(lock.fd,),
+                            progress_every=progress_every_s(), label=name, keep_fds=(lock.fd,), launcher=launcher,
                             shear_marker="SHEARCAL_STAGE shear starts")
         series_file = workdir / "series.txt"
         start_file = workdir / "shear_start.txt"

@@ -32,6 +32,7 @@ from shearcal.core.lammps_env import lammps_version
 from shearcal.core.lifetime import watch_parent
 from shearcal.core.provenance import git_commit
 from shearcal.core.runner import progress_every_s, run_lammps
+from shearcal.core.scaleout import LOCAL
 from shearcal.core.templates import render_stages, render_template
 from shearcal.core.workdir import own_workdir
 from shearcal.hss.render import RESUME_STAGES, hss_values
@@ -167,7 +168,8 @@ def _not_run(reason: str) -> xr.Dataset:
     return ds
 
 
-def run_network_contacts(settings: dict, name: str, hss_nc: Path, out_nc: Path, log_file: Path, ranks: int) -> xr.Dataset:
+def run_network_contacts(settings: dict, name: str, hss_nc: Path, out_nc: Path, log_file: Path, ranks: int,
+                         launcher: str = LOCAL) -> xr.Dataset:
     """Continue HSS run ``name`` (its run.nc: ``hss_nc``) with contact dumps; write ``out_nc``.
 
     ``settings``: :func:`shearcal.workflow_support.network_settings` (the run's HSS settings and
@@ -204,7 +206,7 @@ def run_network_contacts(settings: dict, name: str, hss_nc: Path, out_nc: Path, 
         input_file = workdir / "in.network.lammps"
         input_file.write_text(text)
         result = run_lammps(input_file, Path(log_file).resolve(), ranks=ranks, total_steps=None,
-                            progress_every=progress_every_s(), label=f"network {name}", keep_fds=(lock.fd,))
+                            progress_every=progress_every_s(), label=f"network {name}", keep_fds=(lock.fd,), launcher=launcher)
         setup = numbers["setup"]
         if result.status != "ok":
             ds = _not_run(f"continuation {result.status}: {result.reason}")
