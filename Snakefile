@@ -10,7 +10,7 @@ import sys
 
 from shearcal.hss.render import HSS_STAGES
 from shearcal.ft4.render import FT4_STAGES
-from shearcal.ft4.naming import FT4_RUN_WILDCARD, ft4_runs_by_name, wall_friction_runs
+from shearcal.ft4.naming import FT4_RUN_SOURCES, FT4_RUN_WILDCARD, ft4_runs_by_name, wall_friction_runs
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
 from shearcal.benchmark.engines import benchmark_cores
 from shearcal.core.scaleout import mpi_launcher_prefix, tasks_for

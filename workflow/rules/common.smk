@@ -26,7 +26,7 @@ def hss_size(wildcards):
 
 def ft4_tasks(wildcards):
     """MPI tasks of FT4 run {ft4run}: runner.mpi_ranks locally, else from its bed's particles."""
-    run = ft4_runs_by_name(CFG)[wildcards.ft4run]
+    run = ft4_runs_by_name(CFG, FT4_RUN_SOURCES)[wildcards.ft4run]
     return tasks_for(CFG, ft4_setup(CFG, run).bed_particles_estimate)
 
 
