@@ -242,6 +242,9 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
     - {sliding_friction: 0.25, rolling_friction: 0.0, inertial_number: 1.0e-3}   # the 3 vs 1 RPM check (Omega / 3)
     - {sliding_friction: 0.25, rolling_friction: 0.0, tag: blade6, cell_overrides: {blade_height_dp: 6.0}}   # blade height
+    # (0.45, 0.15) turns the small cell's bed with the head at mu_w = 0.1 (its cup and base
+    # cannot hold the bed against mu* ~ 0.5): the same pair in a bed ~1.5x deeper
+    - {sliding_friction: 0.45, rolling_friction: 0.15, tag: deep, cell_overrides: {bed_height_dp: 48.0}}
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
 wall_friction:                  # Table 8, Fig. 13 (paper A.2): FT4 runs over the cup's wall friction mu_w
   pair: [0.45, 0.15]            # (mu, mu_r) of the study (the paper's)
