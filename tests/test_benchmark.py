@@ -72,6 +72,7 @@ def test_ratios_pair_runs_of_the_same_seed_and_skip_failures():
 def test_benchmark_keeps_the_real_runs_output_work_per_step():
     cfg = read_yaml(REPO / "config" / "config.yaml")
     cfg["hss"]["runs"] = [{}]  # the benchmark shortens the HSS defaults
+    cfg["networks"] = {}  # they continue runs this one-run config no longer has
     cfg = validate_config(cfg)
     real = hss_setup(cfg, resolve_hss_run(cfg, 0))
     short = benchmark_config(copy.deepcopy(cfg), 0.05, seed_offset=2)

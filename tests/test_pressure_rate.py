@@ -46,6 +46,7 @@ def small_run(engine: str):
     cfg["hss"]["defaults"].update(particles=300, strain=0.6, steady_strain_min=0.2)
     cfg["hss"]["runs"] = [{}]
     cfg["studies"], cfg["convergence"] = {}, {}
+    cfg["networks"]["runs"] = []  # they continue runs this one-run config no longer has
     cfg = validate_config(cfg)
     run = dict(resolve_hss_run(cfg, 0), engine=engine, rolling_model="epsd" if engine == "plugin" else "none",
                rolling_friction=0.1 if engine == "plugin" else 0.0)

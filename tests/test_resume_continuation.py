@@ -20,6 +20,7 @@ def short_run():
     cfg["hss"]["defaults"].update(strain=0.4, steady_strain_min=0.1)
     cfg["hss"]["runs"] = [cfg["hss"]["runs"][0] | {"strain": 0.4}]  # mu_r = 0, 300 particles
     cfg["studies"], cfg["convergence"] = {}, {}
+    cfg["networks"]["runs"] = []  # they continue runs this one-run config no longer has
     cfg = validate_config(cfg)
     return cfg, resolve_hss_run(cfg, 0)
 

@@ -61,6 +61,7 @@ def benchmark_config(config: dict, strain: float = 0.1, seed_offset: int = 0) ->
     d.update(strain=strain, steady_strain_min=0.2 * strain, output_interval_strain=strain / 50,
              seed=int(d["seed"]) + seed_offset)
     cfg["hss"]["runs"] = [{}]
+    cfg["networks"] = {}  # its runs continue runs of hss.runs, which this one-run config has not
     cfg = validate_config(cfg)
     cfg["hss"]["defaults"]["output_interval_strain"] = min(real_interval, strain / 2)
     return cfg
@@ -90,6 +91,7 @@ def real_restart_interval(config: dict) -> int:
     """Restart cadence (steps) of the full-length run the benchmark shortens (the HSS defaults)."""
     cfg = copy.deepcopy(config)
     cfg["hss"]["runs"] = [{}]
+    cfg["networks"] = {}
     cfg = validate_config(cfg)
     return restart_interval(hss_setup(cfg, resolve_hss_run(cfg, 0)))
 
