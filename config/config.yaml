@@ -195,9 +195,9 @@ report:                         # the reproduction report (rule report) and docs
     figure7.png: sweep/figure7.png
 ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; Table 6, Figs. 9-12): see README
   cells:                        # every length in particle diameters d_p (the paper: R_e 50, R_c 48, R_i 6)
-    small:                      # a scaled cell: R_e = 10 d_p, 2 d_p head-cup gap as in the paper; the
-      cup_radius_dp: 10.0       # bed under the blades deep enough (~20 d_p) for the cup and base walls
-      blade_tip_radius_dp: 8.0  # (mu_w = 0.1) to hold the bed still against the shear
+    small:                      # a scaled cell: R_e = 10 d_p, 2 d_p head-cup gap as in the paper; its
+      cup_radius_dp: 10.0       # bed under the blades (~20 d_p) is held by cup and base at mu_w = 0.1
+      blade_tip_radius_dp: 8.0  # for mu* ~ 0.33, not ~ 0.5 (those turn with the head: see the __deep run)
       blade_root_radius_dp: 1.2 # R_i / R_e as the paper's 3 / 25
       blade_height_dp: 4.0      # not given by the paper; the sensitivity is a run of its own (below)
       blade_count: 18
