@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.shearcal-installed
 PLUGIN := $(VENV)/lib/shearcal/shearcal_granular.so
 CORES  ?= 2
 
-.PHONY: setup all test smoke lint snapshots clean-results slurm-deps
+.PHONY: setup all test test-slurm-faults smoke lint snapshots clean-results slurm-deps
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,11 @@ slurm-deps:
 
 test: setup slurm-deps
 	$(VENV)/bin/pytest
+
+# the scancel-and-resubmit test on the one-host cluster: its job's MPI start-up under srun
+# hung in all three watchdog attempts in 2 of 2 runs on 2026-12-17 (issue 15's open item)
+test-slurm-faults: setup slurm-deps
+	$(VENV)/bin/pytest -m slurm_faults tests/test_slurm_cluster.py
 
 smoke: setup
 	$(VENV)/bin/snakemake --cores $(CORES) all --configfile config/smoke.yaml

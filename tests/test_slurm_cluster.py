@@ -174,6 +174,7 @@ def test_slurm_run_equals_local_run_bitwise(slurm_run, local_run):
             assert on_slurm.attrs[key] == local.attrs[key], key
 
 
+@pytest.mark.slurm_faults
 def test_cancelled_job_is_reported_and_resumes(cluster, slurm_run, tmp_path_factory):
     """scancel mid-shear: Snakemake reports the failed job with its log; the resubmitted job
     resumes from the restart files and its rows up to the restart are the uninterrupted run's."""
