@@ -18,6 +18,7 @@ hss:
     - {sliding_friction: 0.3, rolling_friction: 0.0, strain: 2.5}
 studies: null
 convergence: null
+networks: null
 """
 
 

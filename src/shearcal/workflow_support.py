@@ -166,11 +166,21 @@ def report_inputs(config: dict, results: str) -> dict[str, str]:
     return inputs
 
 
+# display only: how often jobs print progress and how a cluster launch is watched change no result
+DISPLAY_ONLY = {"runner": ("progress_every_s",), "cluster": ("start_timeout_s", "start_attempts")}
+
+
 def config_hash(config: dict) -> str:
-    """A short hash of the resolved config (the stamp of the report and of docs/measured/)."""
+    """A short hash of the resolved config (the stamp of the report and of docs/measured/),
+    display-only keys left out, so that they rerun nothing."""
+    import copy
     import hashlib
 
-    return hashlib.sha256(as_json(config).encode()).hexdigest()[:12]
+    physics = copy.deepcopy(config)
+    for section, keys in DISPLAY_ONLY.items():
+        for key in keys:
+            (physics.get(section) or {}).pop(key, None)
+    return hashlib.sha256(as_json(physics).encode()).hexdigest()[:12]
 
 
 def report_settings(config: dict) -> dict:

@@ -316,6 +316,18 @@ def table8(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
                # a run that did not shear shows its state by name (rigid_rotation, head_slip), never a number
                _pm(c.ours, c.ours_se) or (status if status not in ("ok", NOT_RUN) else c.verdict)]
               + t.cell(f"mu_w {e['mu_w']}", c) + [e.get("note", "")])
+    # our mu_w values the paper did not run: shown too, so a study that ran never reads "not run"
+    if ds is not None:
+        paper_mu_w = [e["mu_w"] for e in paper["table8_wall_friction"]]
+        for k in range(ds.sizes.get("mu_w", 0)):
+            mu_w = float(ds["mu_w"].values[k])
+            if any(abs(mu_w - p) < 1e-9 for p in paper_mu_w):
+                continue
+            status = str(ds["status"].values[k]) if "status" in ds else "ok"
+            c = verdict(float(ds["mu_star"].values[k]), float(ds["mu_star_sem"].values[k]), None, None, sigma, status)
+            t.add([f"{mu_w:.2f}", "no paper row",
+                   _pm(c.ours, c.ours_se) or (status if status not in ("ok", NOT_RUN) else c.verdict)]
+                  + t.cell(f"mu_w {mu_w}", c) + [""])
     return t
 
 
