@@ -204,3 +204,19 @@ def test_head_speed_from_the_inertial_number_by_hand(smoke):
     run.update(omega_rpm=3.0, shear_band_height_dp=10.0)
     run["cell"] = {**run["cell"], "blade_tip_radius_dp": 48.0}
     assert ft4_setup(config, run).shear_rate == pytest.approx(0.754, rel=1e-3)
+
+
+@pytest.mark.lammps
+def test_a_cell_that_never_consolidates_is_recorded_as_failed(tmp_path):
+    """A consolidation budget too short for the bed to jam: LAMMPS stops with the reason, and
+    run.nc records status failed with it and no mu* (never a number from a half-made bed)."""
+    config = load_config(SMOKE, overrides={"ft4": {"defaults": {"consolidate_max_chunks": 1},
+                                                   "runs": [{"wall_friction": 0.3}]}})
+    name, = ft4_runs_by_name(config)
+    out = tmp_path / name / "run.nc"
+    out.parent.mkdir(parents=True)
+    run_ft4(ft4_settings(config, name), name, out, out.parent / "lammps.log", ranks=1)
+    nc = xr.open_dataset(out)
+    assert nc.attrs["status"] == "failed"
+    assert "consolidation" in nc.attrs["status_reason"]
+    assert not [k for k in nc.attrs if "mu_star" in k]
