@@ -48,6 +48,49 @@ def test_eq29_shear_rate_and_the_papers_inertial_number_at_3_rpm():
     assert out["inertial_number_dp"] == pytest.approx(out["inertial_number_rp"] / math.sqrt(2))
 
 
+def test_ring_torque_of_a_uniform_and_a_linear_shear_stress():
+    """Uniform tau over the disc carries eq 31's 2/3 pi R^3 tau, on any rings; tau = a rho carries
+    pi a R^4 / 2 in the limit of fine rings; empty rings carry nothing."""
+    R, tau = 0.005, 1234.0
+    for n in (1, 3, 40):
+        edges = np.linspace(0.0, R, n + 1)
+        assert tm.ring_torque(np.full(n, tau), edges) == pytest.approx(2 / 3 * math.pi * R ** 3 * tau, rel=1e-12)
+    edges = np.linspace(0.0, R, 2001)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    assert tm.ring_torque(1e6 * mid, edges) == pytest.approx(math.pi * 1e6 * R ** 4 / 2, rel=1e-5)
+    assert tm.ring_torque(np.array([np.nan, 10.0]), np.array([0.0, 1.0, 2.0])) == pytest.approx(2 * math.pi / 3 * 10 * 7)
+    with pytest.raises(ValueError):
+        tm.ring_torque(np.ones(3), np.linspace(0, 1, 3))
+
+
+def test_torque_weighted_mean_weights_outer_rings_by_rho_squared():
+    """A uniform field is its own mean; sigma = a rho has the torque-weighted mean 3 a R / 4
+    (int a rho^3 / int rho^2), not the area mean 2 a R / 3; NaN rings are left out."""
+    R = 2.0
+    edges = np.linspace(0.0, R, 4001)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    assert tm.torque_weighted_mean(np.full(4000, 7.0), edges) == pytest.approx(7.0)
+    assert tm.torque_weighted_mean(3.0 * mid, edges) == pytest.approx(0.75 * 3.0 * R, rel=1e-6)
+    assert tm.torque_weighted_mean(np.array([np.nan, 5.0]), np.array([0.0, 1.0, 2.0])) == pytest.approx(5.0)
+
+
+def test_torque_budget_of_a_uniform_shear_zone():
+    """A uniform shear zone whose tau carries the whole plane torque: fraction 1 and the
+    torque-weighted local mu* is tau/sigma; half the torque reads a fraction of 0.5."""
+    from shearcal.ft4.analysis import torque_budget
+
+    R, tau, sigma = 0.005, 1500.0, 5000.0
+    edges = np.linspace(0.0, R, 5)
+    prof = xr.Dataset({"shear_stress_theta_z": ("rho", np.full(4, tau)), "normal_stress_zz": ("rho", np.full(4, sigma))})
+    torque = 2 / 3 * math.pi * R ** 3 * tau
+    b = torque_budget(prof, edges, torque, R, plane_shear_stress=tau)
+    assert b["shear_zone_torque_fraction"] == pytest.approx(1.0)
+    assert b["local_torque_weighted_mu_star"] == pytest.approx(tau / sigma)
+    assert b["torque_method_weighted_sigma_mu_star"] == pytest.approx(tau / sigma)
+    assert b["torque_weighted_sigma_zz_Pa"] == pytest.approx(sigma)
+    assert torque_budget(prof, edges, 2 * torque, R, 2 * tau)["shear_zone_torque_fraction"] == pytest.approx(0.5)
+
+
 def test_bulk_friction_by_the_torque_method_on_a_correlated_series():
     rng = np.random.default_rng(4)
     time = np.arange(0.0, 7.0, 1e-3)  # the paper's 7 s, 2 s discarded

@@ -16,7 +16,7 @@ from shearcal.ft4.coarse_grain import (
 from shearcal.ft4.flow_state import FlowCriterion, classify_flow
 from shearcal.ft4.output import read_snapshots
 from shearcal.ft4.setup import Ft4Setup
-from shearcal.ft4.torque_method import bulk_friction_torque_method
+from shearcal.ft4.torque_method import bulk_friction_torque_method, ring_torque, torque_weighted_mean
 
 # cylindrical components of a Cartesian vector field at angle theta: (rho, theta, z) axes 0, 1, 2
 NETWORK_PLANES = {"theta_z": (1, 2), "theta_rho": (1, 0), "rho_z": (0, 2)}
@@ -75,6 +75,26 @@ def network_dataset(snapshots, z_band: tuple[float, float], rho_range: tuple[flo
                 "fabric_major_angle_theta_z_deg": math.degrees(fabric.major_angle)}
 
 
+def torque_budget(profiles: xr.Dataset, rho_edges: np.ndarray, plane_torque: float, cup_radius: float,
+                  plane_shear_stress: float) -> dict:
+    """The last steps from the shear-plane torque mu* to the local method's, in numbers.
+
+    The torque weights the outer rings by rho^2, where the shear zone's normal stress is highest:
+    ``torque_weighted_sigma_zz_Pa`` is the uniform sigma_zz with the profile's moment, and
+    ``torque_method_weighted_sigma_mu_star`` the shear-plane tau over it. The coarse-grained
+    tau_theta_z of the shear zone carries ``shear_zone_torque_fraction`` of the plane's torque
+    (the rest is taken by the cup wall between the blades' edge and the zone, or by stress the
+    zone's cells do not see); ``local_torque_weighted_mu_star`` is that torque's tau over the same
+    sigma: the local method weighted as the torque method weights it."""
+    sigma_w = torque_weighted_mean(profiles["normal_stress_zz"].values, rho_edges)
+    zone_torque = ring_torque(profiles["shear_stress_theta_z"].values, rho_edges)
+    disc = 2.0 * math.pi * cup_radius ** 3 / 3.0  # eq 31 over the cup's cross-section
+    return {"torque_weighted_sigma_zz_Pa": sigma_w,
+            "torque_method_weighted_sigma_mu_star": plane_shear_stress / sigma_w,
+            "shear_zone_torque_fraction": zone_torque / plane_torque,
+            "local_torque_weighted_mu_star": zone_torque / disc / sigma_w}
+
+
 def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, workdir: Path) -> tuple[xr.Dataset, str, str]:
     """The run's Dataset (series, profiles, PDFs), its status and the reason."""
     g = setup.geometry
@@ -103,6 +123,10 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     attrs["blade_zone_cup_torque_fraction"] = float(np.mean(-series["cup_torque_blade_zone"].values[window])
                                                     / np.mean(torque_on_bed[window]))
     attrs["torque_method_cup_area_mu_star_mean"] = tm_cup.mu_star_mean
+    # eq 30 with both stresses over the cup's cross-section pi R_e^2 (what the gap changes)
+    attrs["torque_method_cup_section_mu_star_mean"] = bulk_friction_torque_method(
+        series["time"].values, torque_on_bed, normal_force.values, discard_s, g.cup_radius,
+        normal_stress_radius=g.cup_radius).mu_star_mean
     attrs["torque_balance_error"] = torque_balance(series, window)
     w = series.isel(time=window)
     attrs["cup_wall_load_fraction"] = float(-w["cup_axial_force"].mean() / w["base_force"].mean())
@@ -123,6 +147,8 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     local = bulk_friction_local_method(fields, z_band, setup.omega, g.blade_tip_radius, rho_min=g.blade_root_radius,
                                        rho_max=g.cup_radius)
     attrs.update(local.attrs())
+    attrs.update(torque_budget(profiles, grid.rho_edges, float(np.mean(plane_torque[window])), g.cup_radius,
+                               tm_plane.shear_stress_mean))
     criterion = FlowCriterion.for_particles(g.diameter, near_depth_dp=tuple(run["flow_near_depth_dp"]),
                                             far_depth_dp=float(run["flow_far_depth_dp"]),
                                             rho_min=g.blade_root_radius, rho_max=g.blade_tip_radius)

@@ -43,6 +43,10 @@ def _runs(paths: list[Path]) -> list[dict]:
             "torque": val("torque_method_mu_star_mean"), "torque_sem": val("torque_method_mu_star_sem"),
             "torque_cup_area": val("torque_method_cup_area_mu_star_mean"),
             "torque_plane": val("torque_method_shear_plane_mu_star_mean"),
+            "torque_section": val("torque_method_cup_section_mu_star_mean"),
+            "torque_weighted": val("torque_method_weighted_sigma_mu_star"),
+            "zone_torque": float(a.get("shear_zone_torque_fraction", math.nan)) if ok else math.nan,
+            "local_weighted": val("local_torque_weighted_mu_star"),
             "blade_zone": float(a.get("blade_zone_cup_torque_fraction", math.nan)),
             "local": val("local_method_mu_star"), "local_sem": val("local_method_mu_star_sem"),
             "head_to_base": float(a.get("head_to_base_stress_ratio", math.nan)),
@@ -126,6 +130,22 @@ def table6_markdown(rows: list[dict], hss: dict) -> str:
             f"{_f(r['local_sem'], 4)} | {_f(h[0])} | {_f(h[1])} | {_f(r['head_to_base'])} | {_f(r['cup_load'])} | "
             f"{_f(r['lid_load'])} | {_f(r['balance'], 4)} | {_f(r['corot_far'])} | {_f(r['cpu_h'], 3)} | "
             f"{r['rate']:.3g} |")
+    lines += ["", "## The torque method's gap to HSS, step by step", "",
+              "Each column changes one thing in the step before it (ok runs only). Gap share: the head-cup "
+              "gap's part of the cup's cross-section, 1 - (R_c/R_e)^2 (the paper's cell: 0.078).", "",
+              "| run | loading | gap share | eq 30 (R_c) | both stresses over pi R_e^2 | shear plane: less the cup torque beside "
+              "the blades, load of head and lid | sigma_zz weighted as the torque weights it | shear-zone torque / "
+              "plane torque | local, torque-weighted | local mu* | HSS tau/sigma_zz |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["status"] != "ok":
+            continue
+        h = hss.get((round(r["mu"], 6), round(r["mu_r"], 6)), (math.nan, math.nan))
+        cell = r["run"]["cell"]
+        gap = 1.0 - (cell["blade_tip_radius_dp"] / cell["cup_radius_dp"]) ** 2
+        lines.append(f"| {r['name']} | {r['loading']} | {gap:.3f} | {_f(r['torque'])} | {_f(r['torque_section'])} | "
+                     f"{_f(r['torque_plane'])} | {_f(r['torque_weighted'])} | {_f(r['zone_torque'])} | "
+                     f"{_f(r['local_weighted'])} | {_f(r['local'])} | {_f(h[1])} |")
     return "\n".join(lines) + "\n"
 
 

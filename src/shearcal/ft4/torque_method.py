@@ -132,3 +132,24 @@ def bulk_friction_torque_method(time: np.ndarray, torque: np.ndarray, normal_for
         samples=int(window.sum()), blade_tip_radius=blade_tip_radius, blade_root_radius=blade_root_radius,
         normal_stress_radius=radius, integration_area=area,
     )
+
+
+def ring_torque(shear_stress: np.ndarray, rho_edges: np.ndarray) -> float:
+    """Torque [N m] that a shear stress tau_theta_z [Pa], uniform on each ring rho_edges[i]..[i+1]
+    [m], carries across a horizontal plane: sum_i 2 pi/3 tau_i (r_o^3 - r_i^3) (eq 31 ring by ring).
+    Rings with no value (NaN: no particle) carry nothing."""
+    tau = np.nan_to_num(np.asarray(shear_stress, dtype=float))
+    r = np.asarray(rho_edges, dtype=float)
+    if tau.shape != (len(r) - 1,):
+        raise ValueError(f"{tau.size} ring values for {len(r) - 1} rings")
+    return float(2.0 * math.pi / 3.0 * np.sum(tau * (r[1:] ** 3 - r[:-1] ** 3)))
+
+
+def torque_weighted_mean(values: np.ndarray, rho_edges: np.ndarray) -> float:
+    """Mean of a ring-wise field weighted as a torque weights it (rho^2 drho per ring): the
+    uniform value with the same moment, e.g. the normal stress a shear plane's torque feels."""
+    v = np.asarray(values, dtype=float)
+    r = np.asarray(rho_edges, dtype=float)
+    w = r[1:] ** 3 - r[:-1] ** 3
+    ok = np.isfinite(v)
+    return float(np.sum(v[ok] * w[ok]) / np.sum(w[ok]))
