@@ -10,7 +10,7 @@ import sys
 
 from shearcal.hss.render import HSS_STAGES
 from shearcal.ft4.render import FT4_STAGES
-from shearcal.ft4.naming import FT4_RUN_SOURCES, FT4_RUN_WILDCARD, ft4_runs_by_name, wall_friction_runs
+from shearcal.ft4.naming import FT4_RUN_SOURCES, FT4_RUN_WILDCARD, consolidations_by_name, ft4_runs_by_name, wall_friction_runs
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
 from shearcal.benchmark.engines import benchmark_cores
 from shearcal.core.scaleout import mpi_launcher_prefix, tasks_for
@@ -23,7 +23,7 @@ from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TA
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
                                        report_inputs, report_settings,
-                                       ft4_settings, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
+                                       ft4_consolidation_of, ft4_consolidation_settings, ft4_settings, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
                                        wall_friction_settings, wall_friction_uses_calibration)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in
@@ -69,6 +69,7 @@ if _BAD:
 wildcard_constraints:
     run=RUN_NAME_WILDCARD,
     ft4run=FT4_RUN_WILDCARD,
+    ft4bed=r"[a-z0-9]+-(paper|instrument)_sigma[^/]+",
     study=r"[A-Za-z0-9_]+",
     k=r"[0-9]+",
 

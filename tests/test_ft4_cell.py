@@ -13,10 +13,12 @@ from shearcal.core.config import ConfigError, load_config
 from shearcal.core.contact import pair_coeff, pair_style, wall_model
 from shearcal.core.lammps_env import plugin_library
 from shearcal.ft4.geometry import blade_positions, cell_geometry, check_geometry, disc_positions
-from shearcal.ft4.naming import ft4_run_name, ft4_runs_by_name, parse_ft4_run_name
-from shearcal.ft4.run import HEAD_DENSITY_FACTOR, run_ft4
+from shearcal.ft4.naming import (
+    consolidation_name, consolidation_run, ft4_run_name, ft4_runs_by_name, parse_ft4_run_name,
+)
+from shearcal.ft4.run import HEAD_DENSITY_FACTOR, _forget_other_consolidation, consolidate_ft4, run_ft4
 from shearcal.hss.setup import material_of
-from shearcal.workflow_support import ft4_settings
+from shearcal.workflow_support import ft4_consolidation_settings, ft4_settings
 
 from conftest import REPO, run_lammps_script
 
@@ -220,3 +222,56 @@ def test_a_cell_that_never_consolidates_is_recorded_as_failed(tmp_path):
     assert nc.attrs["status"] == "failed"
     assert "consolidation" in nc.attrs["status_reason"]
     assert not [k for k in nc.attrs if "mu_star" in k]
+
+
+def test_runs_share_a_consolidation_only_when_their_beds_are_the_same(smoke):
+    """Friction, wall friction, speed and a tag act after consolidation (friction is off while
+    the bed consolidates): one bed. The loading, the stress, the cell, the seed, E: another."""
+    base = next(iter(ft4_runs_by_name(smoke).values()))
+    name = consolidation_name(smoke, base)
+    assert consolidation_name(smoke, consolidation_run(smoke, base)) == name
+    for same in ({"sliding_friction": 0.45, "rolling_friction": 0.15}, {"wall_friction": 0.05},
+                 {"inertial_number": 1e-3}, {"tag": "x", "rotation_deg": 90.0}):
+        assert consolidation_name(smoke, {**base, **same}) == name, same
+    for other in ({"loading": "instrument"}, {"normal_stress_Pa": 2000.0}, {"seed": 7},
+                  {"youngs_modulus_Pa": 2.5e7}, {"cell": {**base["cell"], "bed_height_dp": base["cell"]["bed_height_dp"] + 2}},
+                  {"fill_spacing_dp": 1.05}):
+        assert consolidation_name(smoke, {**base, **other}) != name, other
+    assert consolidation_name({**smoke, "material": {**smoke["material"], "restitution": 0.5}}, base) != name
+
+
+def test_a_run_never_shears_a_bed_of_other_settings(tmp_path):
+    """A work directory holding the consolidated restart of other settings (the cell changed
+    since) loses it before the run starts; the same settings keep theirs (a resumed run)."""
+    for f in ("consolidated.restart", "consolidated.txt"):
+        (tmp_path / f).write_text("x")
+    _forget_other_consolidation(tmp_path, "small-paper_sigma5000_E2.5e8_aaaaaaaa")
+    assert not (tmp_path / "consolidated.txt").exists() and not (tmp_path / "consolidated.restart").exists()
+    for f in ("consolidated.restart", "consolidated.txt"):
+        (tmp_path / f).write_text("x")
+    _forget_other_consolidation(tmp_path, "small-paper_sigma5000_E2.5e8_aaaaaaaa")
+    assert (tmp_path / "consolidated.txt").exists() and (tmp_path / "consolidated.restart").exists()
+
+
+@pytest.mark.lammps
+def test_a_failed_shared_consolidation_fails_its_runs_with_its_reason(tmp_path):
+    """A shared consolidation whose bed never jams is recorded failed, without a restart; a run
+    that shears from it is failed with that reason before LAMMPS starts, and has no mu*."""
+    import json
+
+    config = load_config(SMOKE, overrides={"ft4": {"defaults": {"consolidate_max_chunks": 1},
+                                                   "runs": [{"wall_friction": 0.3}]}})
+    name, = ft4_runs_by_name(config)
+    bed = consolidation_name(config, ft4_runs_by_name(config)[name])
+    record_file = tmp_path / bed / "consolidation.json"
+    record = consolidate_ft4(ft4_consolidation_settings(config, bed), bed, record_file, tmp_path / "bed.log", ranks=1)
+    assert record["status"] == "failed" and "consolidation" in record["status_reason"]
+    assert json.loads(record_file.read_text())["status"] == "failed"
+    assert not (tmp_path / bed / "work" / "consolidated.restart").exists()
+    out = tmp_path / name / "run.nc"
+    run_ft4(ft4_settings(config, name), name, out, tmp_path / "run.log", ranks=1, consolidated=record_file)
+    nc = xr.open_dataset(out)
+    assert nc.attrs["status"] == "failed" and bed in nc.attrs["status_reason"]
+    assert "never" in nc.attrs["status_reason"]
+    assert not [k for k in nc.attrs if "mu_star" in k]
+    assert not (tmp_path / "run.log").exists(), "no LAMMPS was started for the run"

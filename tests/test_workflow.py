@@ -340,6 +340,13 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
     assert states[0.0]["status"] == "rigid_rotation"
     assert not [k for k in states[0.0] if "mu_star" in k]
     assert states[0.0]["flow_corotation_near"] > 0.8
+    # the two runs differ only in mu_w, which acts after consolidation: one shared bed
+    assert states[0.0]["consolidation"] == states[0.3]["consolidation"]
+    assert states[0.3]["resumed_from_consolidation"] == 1
+    record = json.loads((smoke_tree / "results/smoke/ft4/consolidated" / states[0.3]["consolidation"]
+                         / "consolidation.json").read_text())
+    assert record["status"] == "ok"
+    assert record["consolidated_sigma_base_Pa"] == states[0.3]["consolidated_sigma_base_Pa"]
     md = (smoke_tree / "results/smoke/ft4/table6.md").read_text()
     assert "rigid_rotation" in md
     for n in (9, 10, 11, 12):

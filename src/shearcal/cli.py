@@ -56,6 +56,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ranks", type=int, default=1)
     p.add_argument("--launcher", default="local",
                    help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
+    p.add_argument("--consolidated", default=None, help="a shared consolidation's consolidation.json to shear from")
+    p = sub.add_parser("ft4-consolidate", help="fill and consolidate one FT4 cell for the runs that shear from it")
+    _add_settings(p)
+    p.add_argument("--name", required=True, help="consolidation name")
+    p.add_argument("--out", required=True, help="consolidation.json to write (the restart beside it, in work/)")
+    p.add_argument("--log", required=True, help="LAMMPS log file")
+    p.add_argument("--ranks", type=int, default=1)
+    p.add_argument("--launcher", default="local", help="as for ft4-run")
     p = sub.add_parser("ft4-table", help="Table 6 (torque and local mu* beside HSS) and Figs. 9-12 from FT4 run.nc files")
     _add_settings(p)
     p.add_argument("--hss-summary", required=True, help="hss/summary.nc (the HSS column)")
@@ -186,7 +194,13 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "ft4-run":
             from shearcal.ft4.run import run_ft4
 
-            run_ft4(_settings(args, lambda c: {}), args.run, Path(args.out), Path(args.log), args.ranks, args.launcher)
+            run_ft4(_settings(args, lambda c: {}), args.run, Path(args.out), Path(args.log), args.ranks, args.launcher,
+                    consolidated=Path(args.consolidated) if args.consolidated else None)
+        elif args.command == "ft4-consolidate":
+            from shearcal.ft4.run import consolidate_ft4
+
+            consolidate_ft4(_settings(args, lambda c: {}), args.name, Path(args.out), Path(args.log), args.ranks,
+                            args.launcher)
         elif args.command == "ft4-table":
             from shearcal.ft4.stage import write_table6
 

@@ -16,7 +16,9 @@ import os
 from shearcal.core.atomic import netcdf_is_readable
 from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
 from shearcal.core.runner import PROGRESS_ENV, START_ATTEMPTS_ENV, START_TIMEOUT_ENV
-from shearcal.ft4.naming import FT4_RUN_SOURCES, ft4_runs_by_name, wall_friction_runs
+from shearcal.ft4.naming import (
+    FT4_RUN_SOURCES, consolidation_name, consolidations_by_name, ft4_runs_by_name, wall_friction_runs,
+)
 
 # runner keys that change a run's LAMMPS input or its status (its rerun trigger); the others
 # (ranks, progress cadence) change neither the physics nor the verdict
@@ -196,3 +198,13 @@ def as_json(settings: dict) -> str:
 def unreadable_outputs(paths) -> list[str]:
     """Existing outputs that cannot be read back (truncated or corrupt netCDF). Read-only."""
     return [str(p) for p in paths if os.path.exists(p) and not netcdf_is_readable(p)]
+
+
+def ft4_consolidation_settings(config: dict, name: str) -> dict:
+    """What a shared FT4 consolidation computes from: its cell and fill, the material, the law."""
+    return {**_common(config), "run": consolidations_by_name(config)[name]}
+
+
+def ft4_consolidation_of(config: dict, run_name: str) -> str:
+    """The name of the consolidation FT4 run ``run_name`` shears from."""
+    return consolidation_name(config, ft4_runs_by_name(config, FT4_RUN_SOURCES)[run_name])

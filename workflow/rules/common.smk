@@ -30,6 +30,11 @@ def ft4_tasks(wildcards):
     return tasks_for(CFG, ft4_setup(CFG, run).bed_particles_estimate)
 
 
+def ft4_bed_tasks(wildcards):
+    """MPI tasks of FT4 consolidation {ft4bed}: as for its runs."""
+    return tasks_for(CFG, ft4_setup(CFG, consolidations_by_name(CFG)[wildcards.ft4bed]).bed_particles_estimate)
+
+
 def hss_job_settings(wildcards):
     """The JSON settings of one HSS job: its params entry and its only source of physics."""
     return as_json(hss_settings(CFG, hss_run_of(wildcards.run)))

@@ -8,12 +8,41 @@ localrules:
     ft4,
 
 
+rule ft4_consolidate:
+    """One cell filled and consolidated (mu = mu_r = mu_w = 0), once for every run that shears
+    from it (runs that differ only in friction, speed or what they measure)."""
+    message:
+        "FT4 consolidation {wildcards.ft4bed}"
+    input:
+        templates=expand("lammps_inputs/ft4/{stage}.in", stage=FT4_STAGES),
+    output:
+        record=f"{RESULTS}/ft4/consolidated/{{ft4bed}}/consolidation.json",
+    log:
+        f"{LOGS}/ft4/consolidated/{{ft4bed}}.log",
+    benchmark:
+        f"{BENCH}/ft4/consolidated/{{ft4bed}}.tsv"
+    params:
+        settings=lambda w: as_json(ft4_consolidation_settings(CFG, w.ft4bed)),
+        lammps_log=lambda w: f"{LOGS}/ft4/consolidated/{w.ft4bed}.lammps.log",
+    threads: lambda w: ft4_bed_tasks(w)
+    resources:
+        mpi=MPI_LAUNCHER,
+        tasks=lambda w: ft4_bed_tasks(w),
+        cpus_per_task=1,
+        mem_mb=2000,
+        runtime=60 * 24,
+    shell:
+        "exec python -m shearcal ft4-consolidate --settings {params.settings:q} --name {wildcards.ft4bed} "
+        "--out {output.record} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} >> {log} 2>&1"
+
+
 rule ft4_run:
-    """One FT4 cell: fill, consolidate (mu = mu_w = 0), shear; run.nc with its status."""
+    """One FT4 cell sheared from its consolidation (mu, mu_r, mu_w on); run.nc with its status."""
     message:
         "FT4 cell run {wildcards.ft4run}"
     input:
         templates=expand("lammps_inputs/ft4/{stage}.in", stage=FT4_STAGES),
+        consolidation=lambda w: f"{RESULTS}/ft4/consolidated/{ft4_consolidation_of(CFG, w.ft4run)}/consolidation.json",
     output:
         nc=f"{RESULTS}/ft4/{{ft4run}}/run.nc",
     log:
@@ -34,7 +63,8 @@ rule ft4_run:
         runtime=60 * 24,
     shell:
         "exec python -m shearcal ft4-run --settings {params.settings:q} --run {wildcards.ft4run} "
-        "--out {output.nc} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} >> {log} 2>&1"
+        "--out {output.nc} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} "
+        "--consolidated {input.consolidation} >> {log} 2>&1"
 
 
 rule ft4_table:

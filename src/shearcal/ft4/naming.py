@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import re
 
 from shearcal.core.config import ConfigError, format_number
@@ -112,3 +114,40 @@ def wall_friction_runs(config: dict) -> dict[tuple[str, float], str]:
     for entry in wall_friction_entries(config):
         out[(entry["loading"], float(entry["wall_friction"]))] = ft4_run_name(_resolve(config, entry))
     return out
+
+
+# run keys that act only once the shear starts (friction is off while the bed consolidates,
+# paper section 4.2); every other key, a new one included, makes a consolidation of its own
+SHEAR_ONLY_KEYS = frozenset({
+    "sliding_friction", "rolling_friction", "wall_friction", "rolling_damping_eta_r", "inertial_number",
+    "omega_rpm", "shear_band_height_dp", "rotation_deg", "discard_deg", "snapshots", "shear_zone_dp",
+    "coarse_graining_cell_dp", "flow_near_depth_dp", "flow_far_depth_dp", "torque_balance_tolerance",
+    "tag", "cell_overrides",
+})
+
+
+def consolidation_run(config: dict, run: dict) -> dict:
+    """The consolidation a run shears from: the run with its shear-only keys at the FT4
+    defaults, so that every run that differs only after consolidation gets the same one."""
+    defaults = config["ft4"]["defaults"]
+    out = {k: v for k, v in run.items() if k not in SHEAR_ONLY_KEYS}
+    out.update({k: defaults[k] for k in SHEAR_ONLY_KEYS if k in defaults})
+    return out
+
+
+def consolidation_name(config: dict, run: dict) -> str:
+    """``<cell>-<loading>_sigma<Pa>_E<Pa>_<hash>``: the physics a reader checks first, then a hash
+    of every setting the consolidation depends on (the cell's geometry, fill, servo, material,
+    contact law; ``config`` needs only its material and contact) so that no two different beds
+    share a name. A run and its :func:`consolidation_run` have the same name."""
+    key = {k: v for k, v in run.items() if k not in SHEAR_ONLY_KEYS}
+    key.update(material=config["material"], contact=config["contact"])
+    digest = hashlib.sha1(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:8]
+    return (f"{run['cell_name']}-{run['loading']}_sigma{format_number(run['normal_stress_Pa'])}"
+            f"_E{format_number(run['youngs_modulus_Pa'])}_{digest}")
+
+
+def consolidations_by_name(config: dict) -> dict[str, dict]:
+    """Every configured FT4 run's consolidation (shared ones once), by name."""
+    return {consolidation_name(config, run): consolidation_run(config, run)
+            for run in ft4_runs_by_name(config, FT4_RUN_SOURCES).values()}

@@ -12,7 +12,9 @@ from shearcal.ft4.setup import Ft4Setup
 
 FRESH_STAGES = ["header", "fill", "common", "place", "consolidate", "shear"]
 RESUME_STAGES = ["header", "resume", "common", "shear"]
-FT4_STAGES = sorted(set(FRESH_STAGES) | set(RESUME_STAGES))
+# a consolidation of its own, shared by the runs it suits (rule ft4_consolidate)
+CONSOLIDATION_STAGES = ["header", "fill", "common", "place", "consolidate", "consolidation_done"]
+FT4_STAGES = sorted(set(FRESH_STAGES) | set(RESUME_STAGES) | set(CONSOLIDATION_STAGES))
 
 # where each loading scheme reads the normal stress its servo holds (the servo moves the base)
 LOADING = {
@@ -113,6 +115,11 @@ def ft4_values(config: dict, run: dict, workdir: Path, s: Ft4Setup, *, base_z0: 
         series_file=workdir / "series.txt",
         shear_start_file=workdir / "shear_start.txt",
     )
+
+
+def render_consolidation(config: dict, run: dict, workdir: Path, s: Ft4Setup) -> str:
+    """The input of a consolidation alone: fill, consolidate, write the restart, stop."""
+    return render_stages("ft4", CONSOLIDATION_STAGES, ft4_values(config, run, workdir, s))
 
 
 def render_input(config: dict, run: dict, workdir: Path, s: Ft4Setup, *, resume: dict | None = None) -> str:

@@ -31,9 +31,9 @@ from shearcal.core.scaleout import LOCAL
 from shearcal.core.workdir import own_workdir
 from shearcal.ft4 import analysis
 from shearcal.ft4.geometry import check_geometry, write_head_data
-from shearcal.ft4.naming import ft4_run_name
+from shearcal.ft4.naming import consolidation_name, ft4_run_name
 from shearcal.ft4.output import read_series
-from shearcal.ft4.render import render_input
+from shearcal.ft4.render import render_consolidation, render_input
 from shearcal.ft4.setup import ft4_setup
 
 # the head's spheres are this many times denser than the bed's: a bed-head contact's
@@ -41,8 +41,80 @@ from shearcal.ft4.setup import ft4_setup
 HEAD_DENSITY_FACTOR = 1.0e6
 
 
-def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int, launcher: str = LOCAL) -> xr.Dataset:
-    """Simulate FT4 run ``name`` (its settings: the run, material, contact) and write ``out_nc``."""
+CONSOLIDATION_FILES = ("consolidated.restart", "consolidated.txt")  # the state file last: it says the restart is whole
+
+
+def consolidate_ft4(settings: dict, name: str, out_json: Path, log_file: Path, ranks: int,
+                    launcher: str = LOCAL) -> dict:
+    """Fill and consolidate the cell of ``settings['run']`` (a :func:`consolidation_run`) once,
+    for every run that shears from it: ``consolidated.restart`` and ``consolidated.txt`` beside
+    ``out_json``, which records the status, the stresses reached and the cost. A consolidation
+    that fails is recorded as such (no restart); its runs then fail with its reason."""
+    out_json = Path(out_json)
+    config, run = settings, settings["run"]
+    if consolidation_name(config, run) != name:
+        raise ConfigError(f"consolidation name '{name}' does not spell the settings given "
+                          f"(they name '{consolidation_name(config, run)}')")
+    setup = ft4_setup(config, run)
+    problems = check_geometry(setup.geometry)
+    if problems:
+        raise ConfigError(f"FT4 consolidation {name}: " + "; ".join(problems))
+    workdir = (out_json.parent / "work").resolve()
+    workdir.mkdir(parents=True, exist_ok=True)
+    with own_workdir(workdir) as lock:
+        watch_parent()
+        for stale in CONSOLIDATION_FILES:
+            (workdir / stale).unlink(missing_ok=True)
+        write_head_data(workdir / "head.data", setup.geometry, HEAD_DENSITY_FACTOR * setup.material.density)
+        input_file = workdir / "in.consolidate.lammps"
+        input_file.write_text(render_consolidation(config, run, workdir, setup))
+        result = run_lammps(input_file, Path(log_file).resolve(), ranks=ranks, progress_every=progress_every_s(),
+                            label=name, keep_fds=(lock.fd,), launcher=launcher)
+        status, reason = result.status, result.reason
+        if status == "ok" and not all((workdir / f).exists() for f in CONSOLIDATION_FILES):
+            status, reason = "failed", "LAMMPS ended without writing the consolidated restart"
+        record = {"consolidation": name, "status": status, "status_reason": reason,
+                  **_consolidation_attrs(result.stages), "consolidation_wall_time_s": result.wall_time,
+                  "consolidation_cpu_time_s": result.cpu_time, "consolidation_lammps_steps": result.steps,
+                  "consolidation_atom_steps": result.atom_steps, "mpi_ranks": result.ranks,
+                  "git_commit": git_commit(), "lammps_version": lammps_version(), "shearcal_version": __version__}
+        atomic.write_text(out_json, json.dumps(record, indent=1, sort_keys=True) + "\n")
+        print(f"[{name}] consolidation {status} {reason}".rstrip(), file=sys.stderr)
+        return record
+
+
+def _forget_other_consolidation(workdir: Path, name: str) -> None:
+    """A run resumes after consolidation only from the bed its settings make: a consolidated
+    restart of other settings (the cell or the stress changed since) is removed first."""
+    stamp = workdir / "consolidation_name.txt"
+    if stamp.exists() and stamp.read_text().strip() == name:
+        return
+    for f in CONSOLIDATION_FILES:
+        (workdir / f).unlink(missing_ok=True)
+    atomic.write_text(stamp, name + "\n")
+
+
+def _take_consolidation(consolidated: Path, workdir: Path) -> dict:
+    """The shared consolidation's record; its restart and state copied into the run's work
+    directory (the state file last), unless the run already holds them (a resumed run)."""
+    record = json.loads(Path(consolidated).read_text())
+    if record["status"] != "ok":
+        return record
+    if not (workdir / "consolidated.txt").exists():
+        for f in CONSOLIDATION_FILES:
+            src = Path(consolidated).parent / "work" / f
+            if not src.exists():
+                raise FileNotFoundError(f"{src} is missing although {consolidated} says ok: remove {consolidated} "
+                                        "to consolidate again")
+            atomic.copy_file(src, workdir / f)
+    return record
+
+
+def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int, launcher: str = LOCAL,
+            consolidated: Path | None = None) -> xr.Dataset:
+    """Simulate FT4 run ``name`` (its settings: the run, material, contact) and write ``out_nc``.
+    ``consolidated``: a shared consolidation's record (:func:`consolidate_ft4`) to shear from;
+    without it the run fills and consolidates its own cell."""
     out_nc = Path(out_nc)
     config, run = settings, settings["run"]
     if ft4_run_name(run) != name:
@@ -56,6 +128,11 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
     with own_workdir(workdir) as lock:
         watch_parent()
         started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+        _forget_other_consolidation(workdir, consolidation_name(config, run))
+        shared = _take_consolidation(consolidated, workdir) if consolidated else None
+        if shared is not None and shared["status"] != "ok":
+            return _write_failed(config, run, name, out_nc, f"consolidation {shared['consolidation']} "
+                                 f"{shared['status']}: {shared['status_reason']}", started)
         state_file = workdir / "consolidated.txt"
         resume = None
         if state_file.exists() and (workdir / "consolidated.restart").exists():
@@ -83,6 +160,8 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
         elif series is not None:
             ds = series
         ds.attrs.update(_consolidation_attrs(result.stages))
+        if shared is not None:  # the shared consolidation's stresses and cost, by its name
+            ds.attrs.update({k: v for k, v in shared.items() if k.startswith(("consolidat",))})
         ds.attrs.update({
             "title": f"shearcal FT4 shear cell run {name}",
             "run_name": name,
@@ -111,6 +190,19 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
         atomic.write_netcdf(ds, out_nc)
         print(f"[{name}] status {status} {reason}".rstrip(), file=sys.stderr)
         return ds
+
+
+def _write_failed(config: dict, run: dict, name: str, out_nc: Path, reason: str, started: str) -> xr.Dataset:
+    """run.nc of a run that could not start (its consolidation failed): status and reason only."""
+    ds = xr.Dataset(attrs={
+        "title": f"shearcal FT4 shear cell run {name}", "run_name": name, "status": "failed",
+        "status_reason": reason, "config": yaml.safe_dump(config, sort_keys=True),
+        "run_parameters": json.dumps(run, sort_keys=True), "shearcal_version": __version__,
+        "git_commit": git_commit(), "started_utc": started, "wall_time_s": 0.0, "cpu_time_s": 0.0,
+    })
+    atomic.write_netcdf(ds, out_nc)
+    print(f"[{name}] status failed {reason}", file=sys.stderr)
+    return ds
 
 
 def _consolidation_attrs(stages: list[str]) -> dict:

@@ -54,7 +54,8 @@ def _runs(paths: list[Path]) -> list[dict]:
             "lid_load": float(a.get("lid_load_fraction", math.nan)),
             "balance": float(a.get("torque_balance_error", math.nan)),
             "flow": a.get("flow_state", ""), "corot_far": float(a.get("flow_corotation_far", math.nan)),
-            "cpu_h": float(a.get("cpu_time_s", math.nan)) / 3600.0, "wall_s": float(a.get("wall_time_s", math.nan)),
+            "cpu_h": float(a.get("cpu_time_s", math.nan)) / 3600.0,
+            "bed_cpu_h": float(a.get("consolidation_cpu_time_s", math.nan)) / 3600.0, "bed": a.get("consolidation", ""), "wall_s": float(a.get("wall_time_s", math.nan)),
             "rate": float(a.get("atom_steps_per_second", math.nan)),
         })
     return rows
@@ -112,14 +113,15 @@ def _f(x, nd=3) -> str:
 def table6_markdown(rows: list[dict], hss: dict) -> str:
     head = ("| run | loading | mu | mu_r | mu_w | status | torque mu* (R_c area, eq 30) | SE | torque mu* (R_e area) | "
             "shear-plane torque mu* | cup torque beside the blades / head torque | local mu* | SE | HSS tau/P | HSS tau/sigma_zz | sigma_head/sigma_base | cup wall load / base | "
-            "lid load / base | torque balance | bed co-rotation (far) | CPU [h] | atom-steps/s |")
+            "lid load / base | torque balance | bed co-rotation (far) | CPU [h] | atom-steps/s | consolidation (shared) | its CPU [h] |")
     lines = ["# FT4 shear cell: bulk friction by the torque and local methods (Table 6)", "",
              "Torque method: eqs 30-32 (tau = 3 M / (2 pi R_c^3), sigma = F / (pi R_c^2), F the base force "
              "in the paper's loading, the head's in the instrument's). Local method: coarse-grained "
              "<tau_theta_z>/<P_local> in the shear zone under the blades, averaged over rho beyond R_i. "
              "Shear-plane torque mu*: the head's torque less the cup wall's beside the blades (the torque that "
              "crosses the plane under the blades), over the disc R_e, divided by the load of head and lid. "
-             "A run that is not ok carries no mu*.", "", head, "|" + "---|" * (head.count("|") - 1)]
+             "A run that is not ok carries no mu*. CPU: the run's shear; its consolidation's, shared by the runs "
+             "that name it, beside it.", "", head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         h = hss.get((round(r["mu"], 6), round(r["mu_r"], 6)), (math.nan, math.nan))
         status = r["status"] + (f" ({r['reason']})" if r["status"] != "ok" and r["reason"] else "")
@@ -129,7 +131,7 @@ def table6_markdown(rows: list[dict], hss: dict) -> str:
             f"{_f(r['blade_zone'])} | {_f(r['local'])} | "
             f"{_f(r['local_sem'], 4)} | {_f(h[0])} | {_f(h[1])} | {_f(r['head_to_base'])} | {_f(r['cup_load'])} | "
             f"{_f(r['lid_load'])} | {_f(r['balance'], 4)} | {_f(r['corot_far'])} | {_f(r['cpu_h'], 3)} | "
-            f"{r['rate']:.3g} |")
+            f"{r['rate']:.3g} | {r['bed']} | {_f(r['bed_cpu_h'], 3)} |")
     lines += ["", "## The torque method's gap to HSS, step by step", "",
               "Each column changes one thing in the step before it (ok runs only). Gap share: the head-cup "
               "gap's part of the cup's cross-section, 1 - (R_c/R_e)^2 (the paper's cell: 0.078).", "",

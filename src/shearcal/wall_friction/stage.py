@@ -302,7 +302,12 @@ def table8_markdown(study: dict, runs: list[WallRun], paper: list[dict], sens: l
                 f"{status} | {corot} | {_f(r.shear_zone_stress_ratio)} | {_f(r.number('cup_wall_load_fraction'))} | "
                 f"{_f(r.number('head_to_base_stress_ratio'))} | {_f(r.number('cpu_time_s') / 3600.0, 3)} | {r.name} |")
     cpu = sum(r.number("cpu_time_s") for r in runs if math.isfinite(r.number("cpu_time_s")))
-    lines += ["", f"Cost of the study's runs: {cpu / 3600.0:.3f} CPU-hours over {len(runs)} runs (runs shared with "
+    # each shared consolidation once (attrs of its runs: its name and CPU time)
+    beds = {r.attrs.get("consolidation"): r.number("consolidation_cpu_time_s") for r in runs
+            if r.attrs.get("consolidation")}
+    bed_cpu = sum(v for v in beds.values() if math.isfinite(v))
+    lines += ["", f"Cost of the study's runs: {cpu / 3600.0:.3f} CPU-hours of shear over {len(runs)} runs, and "
+                  f"{bed_cpu / 3600.0:.3f} CPU-hours for their {len(beds)} shared consolidation(s) (runs shared with "
                   "ft4.runs counted here too).", ""]
     du = float(study["mu_w_uncertainty"])
     lines += ["## Beyond the paper: mu_w's effect on the calibrated mu_r", "",
