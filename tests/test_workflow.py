@@ -10,7 +10,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from shearcal.core.config import hss_run_name, hss_runs_by_name, load_config, resolve_hss_run
+from shearcal.core.config import calibration_run, hss_run_name, hss_runs_by_name, load_config, resolve_hss_run
 from shearcal.ft4.naming import ft4_runs_by_name
 from shearcal.hss.run import run_hss, settings_for
 from conftest import REPO
@@ -330,6 +330,12 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
         assert var in t6
     for var in ("mu_star_torque", "mu_star_local"):
         assert t6[var].attrs["units"] == "1"
+    # the HSS beside the cell: each pair's run on the calibration's base (the cell's inertial number)
+    cfg = load_config(smoke_tree / "config/smoke.yaml")
+    for k, (mu, mu_r) in enumerate(cfg["ft4"]["table_pairs"]):
+        hss = xr.open_dataset(smoke_tree / "results/smoke/hss" / hss_run_name(calibration_run(cfg, mu, mu_r)) / "run.nc")
+        assert float(t6["mu_star_hss_zz"][k]) == pytest.approx(hss.attrs["steady_mu_star_zz_mean"], rel=1e-12)
+        assert json.loads(hss.attrs["run_parameters"])["inertial_number"] == cfg["ft4"]["defaults"]["inertial_number"]
     states = {}
     # Table 6's runs (ft4.runs); the wall-friction study adds the instrument's beside them
     for name in ft4_runs_by_name(load_config(smoke_tree / "config/smoke.yaml")):

@@ -66,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--launcher", default="local", help="as for ft4-run")
     p = sub.add_parser("ft4-table", help="Table 6 (torque and local mu* beside HSS) and Figs. 9-12 from FT4 run.nc files")
     _add_settings(p)
-    p.add_argument("--hss-summary", required=True, help="hss/summary.nc (the HSS column)")
+    p.add_argument("--hss-runs", nargs="*", default=[], help="HSS run.nc files of the table's pairs (the HSS column)")
     for opt in ("--out-nc", "--out-md", "--out-fig9", "--out-fig10", "--out-fig11", "--out-fig12"):
         p.add_argument(opt, required=True)
     p.add_argument("runs", nargs="+")
@@ -205,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
             from shearcal.ft4.stage import write_table6
 
             settings = _settings(args, lambda c: {"ft4": c["ft4"]})
-            write_table6(settings, [Path(r) for r in args.runs], Path(args.hss_summary), Path(args.out_nc),
+            write_table6(settings, [Path(r) for r in args.runs], [Path(r) for r in args.hss_runs], Path(args.out_nc),
                          Path(args.out_md), {n: Path(getattr(args, f"out_fig{n}")) for n in (9, 10, 11, 12)})
         elif args.command == "wall-friction-table":
             from shearcal.wall_friction.stage import write_table8

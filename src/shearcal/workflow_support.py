@@ -14,7 +14,7 @@ import json
 import os
 
 from shearcal.core.atomic import netcdf_is_readable
-from shearcal.core.config import ConfigError, hss_runs_by_name, load_config, run_identity
+from shearcal.core.config import ConfigError, calibration_run, hss_run_name, hss_runs_by_name, load_config, run_identity
 from shearcal.core.runner import PROGRESS_ENV, START_ATTEMPTS_ENV, START_TIMEOUT_ENV
 from shearcal.ft4.naming import (
     FT4_RUN_SOURCES, consolidation_name, consolidations_by_name, ft4_runs_by_name, wall_friction_runs,
@@ -208,3 +208,11 @@ def ft4_consolidation_settings(config: dict, name: str) -> dict:
 def ft4_consolidation_of(config: dict, run_name: str) -> str:
     """The name of the consolidation FT4 run ``run_name`` shears from."""
     return consolidation_name(config, ft4_runs_by_name(config, FT4_RUN_SOURCES)[run_name])
+
+
+def ft4_hss_runs(config: dict) -> list[str]:
+    """The HSS runs Table 6 sets beside the cell: each table pair on the calibration's base
+    (the FT4 runs' inertial number, EPSD; runs shared with the sweep and the calibration)."""
+    if not config.get("calibration"):
+        return []
+    return [hss_run_name(calibration_run(config, mu, mu_r)) for mu, mu_r in config["ft4"].get("table_pairs") or []]

@@ -61,20 +61,21 @@ def _runs(paths: list[Path]) -> list[dict]:
     return rows
 
 
-def _hss(summary: Path) -> dict:
-    """HSS mu* (both normalisations) by (mu, mu_r), from hss/summary.nc's ok rows."""
+def _hss(paths: list[Path]) -> dict:
+    """HSS mu* (tau/P, tau/sigma_zz) by (mu, mu_r), from the ok HSS runs given (plugin engine)."""
     out = {}
-    with xr.open_dataset(summary) as ds:
-        for k in range(ds.sizes.get("run", 0)):
-            row = ds.isel(run=k)
-            if str(row["status"].values) != "ok" or str(row["engine"].values) != "plugin":
-                continue
-            key = (round(float(row["sliding_friction"]), 6), round(float(row["rolling_friction"]), 6))
-            out.setdefault(key, (float(row["mu_star_mean"]), float(row["mu_star_zz_mean"])))
+    for p in paths:
+        with xr.open_dataset(p) as ds:
+            a = dict(ds.attrs)
+        run = json.loads(a["run_parameters"])
+        if a.get("status") != "ok" or run.get("engine") != "plugin":
+            continue
+        key = (round(float(run["sliding_friction"]), 6), round(float(run["rolling_friction"]), 6))
+        out.setdefault(key, (float(a["steady_mu_star_mean"]), float(a["steady_mu_star_zz_mean"])))
     return out
 
 
-def table6_dataset(ft4: dict, rows: list[dict]) -> xr.Dataset:
+def table6_dataset(ft4: dict, rows: list[dict], hss: dict | None = None) -> xr.Dataset:
     """The contract's table: the first run of each pair on the default cell and loading."""
     d = ft4["defaults"]
     pairs = ft4.get("table_pairs") or sorted({(r["mu"], r["mu_r"]) for r in rows})
@@ -96,6 +97,12 @@ def table6_dataset(ft4: dict, rows: list[dict]) -> xr.Dataset:
             "mu_star_torque_sem": col("torque_sem", "1", "standard error of mu_star_torque (blocked)"),
             "mu_star_local": col("local", "1", "bulk friction by the local method (<tau_theta_z>/<P_local>, radial mean beyond R_i)"),
             "mu_star_local_sem": col("local_sem", "1", "standard error of mu_star_local (blocked)"),
+            "mu_star_hss_P": ("pair", np.array([(hss or {}).get((round(p[0], 6), round(p[1], 6)), (math.nan,) * 2)[0]
+                                                for p in pairs], dtype=float),
+                              {"units": "1", "long_name": "HSS tau/P of the pair (calibration base numerics); NaN: not run"}),
+            "mu_star_hss_zz": ("pair", np.array([(hss or {}).get((round(p[0], 6), round(p[1], 6)), (math.nan,) * 2)[1]
+                                                 for p in pairs], dtype=float),
+                               {"units": "1", "long_name": "HSS tau/sigma_zz of the pair (calibration base numerics)"}),
             "status": ("pair", np.array([r["status"] if r else "not run" for r in chosen], dtype=object),
                        {"long_name": "run status (ok, rigid_rotation, head_slip, unstable, failed, not run)"}),
             "run": ("pair", np.array([r["name"] if r else "" for r in chosen], dtype=object), {"long_name": "FT4 run name"}),
@@ -120,6 +127,7 @@ def table6_markdown(rows: list[dict], hss: dict) -> str:
              "<tau_theta_z>/<P_local> in the shear zone under the blades, averaged over rho beyond R_i. "
              "Shear-plane torque mu*: the head's torque less the cup wall's beside the blades (the torque that "
              "crosses the plane under the blades), over the disc R_e, divided by the load of head and lid. "
+             "HSS: the pair's run on the calibration's base numerics (the inertial number of the cell's runs). "
              "A run that is not ok carries no mu*. CPU: the run's shear; its consolidation's, shared by the runs "
              "that name it, beside it.", "", head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
@@ -245,11 +253,11 @@ def figure12(rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def write_table6(settings: dict, runs: list[Path], hss_summary: Path, out_nc: Path, out_md: Path,
+def write_table6(settings: dict, runs: list[Path], hss_runs: list[Path], out_nc: Path, out_md: Path,
                  figures: dict[int, Path]) -> xr.Dataset:
     rows = _runs(runs)
-    hss = _hss(hss_summary)
-    ds = table6_dataset(settings["ft4"], rows)
+    hss = _hss(hss_runs)
+    ds = table6_dataset(settings["ft4"], rows, hss)
     atomic.write_netcdf(ds, out_nc)
     atomic.write_text(out_md, table6_markdown(rows, hss))
     exp = settings.get("mu_star_exp")
