@@ -195,15 +195,19 @@ report:                         # the reproduction report (rule report) and docs
     figure7.png: sweep/figure7.png
 ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; Table 6, Figs. 9-12): see README
   cells:                        # every length in particle diameters d_p (the paper: R_e 50, R_c 48, R_i 6)
-    small:                      # a scaled cell: R_e = 10 d_p, 2 d_p head-cup gap as in the paper; its
-      cup_radius_dp: 10.0       # bed under the blades (~20 d_p) is held by cup and base at mu_w = 0.1
-      blade_tip_radius_dp: 8.0  # for mu* ~ 0.33, not ~ 0.5 (those turn with the head: see the __deep run)
+    small:                      # a scaled cell: R_e = 10 d_p, 2 d_p head-cup gap as in the paper
+      cup_radius_dp: 10.0
+      blade_tip_radius_dp: 8.0
       blade_root_radius_dp: 1.2 # R_i / R_e as the paper's 3 / 25
       blade_height_dp: 4.0      # not given by the paper; the sensitivity is a run of its own (below)
       blade_count: 18
       head_particle_diameter_dp: 1.0
       head_particle_spacing_dp: 0.6   # overlapping head spheres: no bed particle passes a blade
-      bed_height_dp: 34.0       # the loose fill to the head disc; consolidated ~25 d_p
+      # the loose fill to the head disc (14,120 particles; consolidated ~40 d_p). Cup and base
+      # must hold the bed against the shear band's torque at mu_w = 0.1: a 34 d_p fill (~21 d_p
+      # under the blades) turned with the head at (0.45, 0.15) and (0.25, 0.20), mu* ~ 0.46;
+      # 60 d_p sheared (0.45, 0.15): local mu* 0.475 +- 0.009 (2026-12-17)
+      bed_height_dp: 60.0
   defaults:
     cell_name: small
     loading: paper              # paper: head at a fixed height, base servo; instrument: the head's stress held
@@ -242,9 +246,6 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
     - {sliding_friction: 0.25, rolling_friction: 0.0, inertial_number: 1.0e-3}   # the 3 vs 1 RPM check (Omega / 3)
     - {sliding_friction: 0.25, rolling_friction: 0.0, tag: blade6, cell_overrides: {blade_height_dp: 6.0}}   # blade height
-    # (0.45, 0.15) turns the small cell's bed with the head at mu_w = 0.1 (its cup and base
-    # cannot hold the bed against mu* ~ 0.5): the same pair in a bed ~1.5x deeper
-    - {sliding_friction: 0.45, rolling_friction: 0.15, tag: deep, cell_overrides: {bed_height_dp: 48.0}}
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
 wall_friction:                  # Table 8, Fig. 13 (paper A.2): FT4 runs over the cup's wall friction mu_w
   pair: [0.45, 0.15]            # (mu, mu_r) of the study (the paper's)
