@@ -53,9 +53,13 @@ smoke: setup
 	$(VENV)/bin/snakemake --cores $(CORES) all --configfile config/smoke.yaml
 
 # docs/measured/<profile>_*: the report.snapshot_files of results/<profile>/, stamped (rule snapshots);
-# builds whatever is missing first. PROFILE_ARGS: e.g. --configfile config/smoke.yaml
+# builds whatever is missing first. PROFILE_ARGS: e.g. --configfile config/smoke.yaml;
+# ONLY="ft4_table6.md wall_friction_table8.md": just those (the stages that have run); the
+# manifest keeps the other files' lines
+comma := ,
 snapshots: setup
-	$(VENV)/bin/snakemake --cores $(CORES) snapshots --forcerun snapshots $(PROFILE_ARGS)
+	$(VENV)/bin/snakemake --cores $(CORES) snapshots --forcerun snapshots $(PROFILE_ARGS) \
+	  $(if $(ONLY),--config 'report={snapshot_only: [$(subst $() ,$(comma) ,$(strip $(ONLY)))]}')
 
 lint: setup
 	$(VENV)/bin/snakemake --lint

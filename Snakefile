@@ -23,7 +23,7 @@ from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TA
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
                                        report_inputs, report_settings,
-                                       ft4_consolidation_of, ft4_consolidation_settings, ft4_hss_runs, ft4_settings, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
+                                       ft4_consolidation_of, ft4_consolidation_settings, ft4_hss_runs, ft4_settings, snapshot_selection, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
                                        wall_friction_settings, wall_friction_uses_calibration)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in
@@ -56,6 +56,8 @@ HSS_RUN_LIST = sorted(set(HSS_RUN_LIST_ORDERED))
 NETWORK_RUNS = sorted({hss_run_name(r) for r in network_runs(CFG)})
 # the FT4 cell runs (ft4.runs), by name
 FT4_RUNS = sorted(ft4_runs_by_name(CFG))
+# what rule snapshots copies (report.snapshot_files, or report.snapshot_only of them)
+SNAPSHOTS = snapshot_selection(CFG)
 REPORT_TABLE_NUMBERS = sorted(REPORT_TABLES)
 REPORT_FIGURE_NUMBERS = sorted(REPORT_FIGURES)
 

@@ -158,6 +158,13 @@ report:                         # the reproduction report (rule report) and docs
   verdict_sigma: 1.0
   snapshot_files:              # docs/measured/default_<name> <- results/default/<path> (make snapshots)
     reproduction.md: report/reproduction.md
+    ft4_table6.md: ft4/table6.md          # the FT4 stage's own table: every run, the torque budget, costs
+    ft4_figure9.png: ft4/figure9.png
+    ft4_figure10.png: ft4/figure10.png
+    ft4_figure11.png: ft4/figure11.png
+    ft4_figure12.png: ft4/figure12.png
+    wall_friction_table8.md: wall_friction/table8.md
+    wall_friction_figure13.png: wall_friction/figure13.png
     table3.md: report/table3.md
     table4.md: report/table4.md
     table5.md: report/table5.md

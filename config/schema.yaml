@@ -281,6 +281,14 @@ properties:
           and listed in docs/measured/<profile>_MANIFEST.md
         additionalProperties: {type: string, pattern: "^[A-Za-z0-9_][A-Za-z0-9_./-]*$"}
         propertyNames: {pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]*$"}
+      snapshot_only:
+        type: array
+        default: []
+        items: {type: string}
+        description: >
+          names of snapshot_files that rule snapshots copies this time (empty: all), e.g. the
+          files of the stages that have run (make snapshots ONLY="ft4_table6.md ..."); the
+          manifest keeps the lines of the others. Display only: reruns nothing
 
   ft4:
     type: object

@@ -355,6 +355,11 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
     assert record["consolidated_sigma_base_Pa"] == states[0.3]["consolidated_sigma_base_Pa"]
     md = (smoke_tree / "results/smoke/ft4/table6.md").read_text()
     assert "rigid_rotation" in md
+    # the paper's Table 6 beside ours: its (0.25, 0) local value and our local - HSS gap
+    row = next(ln for ln in md.splitlines() if ln.startswith("| 0.25 | 0.00 | 0.337 +- 0.012"))
+    assert "0.344 +- 0.023" in row
+    gap = float(row.split("|")[10])
+    assert gap == pytest.approx(float(t6["mu_star_local"][0]) - float(t6["mu_star_hss_zz"][0]), abs=1e-3)
     for n in (9, 10, 11, 12):
         assert (smoke_tree / f"results/smoke/ft4/figure{n}.png").stat().st_size > 10_000
 
@@ -413,3 +418,20 @@ def test_snapshots_are_generated_and_stamped(smoke_tree):
     manifest = (measured / "smoke_MANIFEST.md").read_text()
     for name in ("smoke_reproduction.md", "smoke_figure8.png", "smoke_trade.csv"):
         assert name in manifest
+    # a partial run (the stages that have run) rewrites its files and keeps the others' lines
+    (measured / "smoke_trade.csv").write_text("edited by hand\n")
+    before = (measured / "smoke_figure8.png").stat().st_mtime_ns
+    out = subprocess.run([*SNAKEMAKE, "--cores", "1", "snapshots", "--forcerun", "snapshots", "--configfile",
+                          "config/smoke.yaml", "--config",
+                          f"report={{snapshot_files: {files}, snapshot_only: [trade.csv]}}"],
+                         cwd=smoke_tree, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, (out.stdout + out.stderr)[-3000:]
+    assert (measured / "smoke_trade.csv").read_bytes() == (smoke_tree / "results/smoke/convergence/trade.csv").read_bytes()
+    assert (measured / "smoke_figure8.png").stat().st_mtime_ns == before
+    lines = {ln.split("|")[1].strip(): ln for ln in (measured / "smoke_MANIFEST.md").read_text().splitlines()
+             if ln.startswith("| smoke_")}
+    assert sorted(lines) == ["smoke_figure8.png", "smoke_reproduction.md", "smoke_trade.csv"]
+    bad = subprocess.run([*SNAKEMAKE, "-n", "--cores", "1", "snapshots", "--configfile", "config/smoke.yaml", "--config",
+                          f"report={{snapshot_files: {files}, snapshot_only: [nothing.md]}}"],
+                         cwd=smoke_tree, capture_output=True, text=True, timeout=300)
+    assert bad.returncode != 0 and "snapshot_only names nothing.md" in bad.stdout + bad.stderr

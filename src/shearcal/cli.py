@@ -67,6 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("ft4-table", help="Table 6 (torque and local mu* beside HSS) and Figs. 9-12 from FT4 run.nc files")
     _add_settings(p)
     p.add_argument("--hss-runs", nargs="*", default=[], help="HSS run.nc files of the table's pairs (the HSS column)")
+    p.add_argument("--paper", default=None, help="the paper's tables (data/reference/angus2020_tables.yaml)")
     for opt in ("--out-nc", "--out-md", "--out-fig9", "--out-fig10", "--out-fig11", "--out-fig12"):
         p.add_argument(opt, required=True)
     p.add_argument("runs", nargs="+")
@@ -206,7 +207,8 @@ def main(argv: list[str] | None = None) -> int:
 
             settings = _settings(args, lambda c: {"ft4": c["ft4"]})
             write_table6(settings, [Path(r) for r in args.runs], [Path(r) for r in args.hss_runs], Path(args.out_nc),
-                         Path(args.out_md), {n: Path(getattr(args, f"out_fig{n}")) for n in (9, 10, 11, 12)})
+                         Path(args.out_md), {n: Path(getattr(args, f"out_fig{n}")) for n in (9, 10, 11, 12)},
+                         paper=Path(args.paper) if args.paper else None)
         elif args.command == "wall-friction-table":
             from shearcal.wall_friction.stage import write_table8
 
@@ -238,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
             from shearcal.report.snapshots import write_snapshots
 
             s = _settings(args, lambda cfg: {"profile": cfg["profile"], "config_hash": ws.config_hash(cfg),
-                                             "files": cfg["report"]["snapshot_files"]})
+                                             "files": ws.snapshot_selection(cfg)})
             if len(args.sources) != len(s["files"]) or len(args.outputs) != len(s["files"]):
                 raise ConfigError("snapshots: one source and one output per report.snapshot_files entry")
             for row in write_snapshots(s["profile"], s["config_hash"], s["files"], [Path(p) for p in args.sources],

@@ -169,7 +169,8 @@ def report_inputs(config: dict, results: str) -> dict[str, str]:
 
 
 # display only: how often jobs print progress and how a cluster launch is watched change no result
-DISPLAY_ONLY = {"runner": ("progress_every_s",), "cluster": ("start_timeout_s", "start_attempts")}
+DISPLAY_ONLY = {"runner": ("progress_every_s",), "cluster": ("start_timeout_s", "start_attempts"),
+                "report": ("snapshot_only",)}
 
 
 def config_hash(config: dict) -> str:
@@ -216,3 +217,15 @@ def ft4_hss_runs(config: dict) -> list[str]:
     if not config.get("calibration"):
         return []
     return [hss_run_name(calibration_run(config, mu, mu_r)) for mu, mu_r in config["ft4"].get("table_pairs") or []]
+
+
+def snapshot_selection(config: dict) -> dict[str, str]:
+    """The report.snapshot_files rule snapshots copies: those named in report.snapshot_only, or
+    all. An unknown name stops the workflow before anything runs."""
+    files = config["report"]["snapshot_files"]
+    only = config["report"].get("snapshot_only") or []
+    unknown = sorted(set(only) - set(files))
+    if unknown:
+        raise SystemExit(f"shearcal: report.snapshot_only names {', '.join(unknown)}, not in report.snapshot_files "
+                         f"({', '.join(sorted(files))})")
+    return {n: files[n] for n in sorted(files) if not only or n in only}

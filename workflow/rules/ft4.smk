@@ -75,6 +75,7 @@ rule ft4_table:
         runs=expand(f"{RESULTS}/ft4/{{ft4run}}/run.nc", ft4run=FT4_RUNS),
         hss=expand(f"{RESULTS}/hss/{{run}}/run.nc", run=ft4_hss_runs(CFG)) if CFG.get("ft4") else [],
         data=calibration_data_files(CFG),
+        paper="data/reference/angus2020_tables.yaml",
     output:
         nc=f"{RESULTS}/ft4/table6.nc",
         md=f"{RESULTS}/ft4/table6.md",
@@ -87,7 +88,7 @@ rule ft4_table:
     params:
         settings=as_json(ft4_table_settings(CFG)) if CFG.get("ft4") else "",
     shell:
-        "python -m shearcal ft4-table --settings {params.settings:q} --hss-runs {input.hss} "
+        "python -m shearcal ft4-table --settings {params.settings:q} --paper {input.paper} --hss-runs {input.hss} "
         "--out-nc {output.nc} --out-md {output.md} --out-fig9 {output.fig9} --out-fig10 {output.fig10} "
         "--out-fig11 {output.fig11} --out-fig12 {output.fig12} {input.runs} > {log} 2>&1"
 

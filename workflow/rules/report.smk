@@ -39,20 +39,22 @@ rule report:
 
 
 rule snapshots:
-    """docs/measured/<profile>_<name>: report.snapshot_files copied from results/, stamped."""
+    """docs/measured/<profile>_<name>: report.snapshot_files (or report.snapshot_only of them)
+    copied from results/, stamped; the manifest beside them keeps the lines of the others."""
     message:
         "snapshots into docs/measured/"
     input:
         # in the order of the names (the settings' JSON sorts them the same way)
-        files=[f"{RESULTS}/{p}" for _, p in sorted(CFG["report"]["snapshot_files"].items())],
+        files=[f"{RESULTS}/{p}" for p in SNAPSHOTS.values()],
     output:
-        files=[f"docs/measured/{PROFILE}_{n}" for n in sorted(CFG["report"]["snapshot_files"])],
-        manifest=f"docs/measured/{PROFILE}_MANIFEST.md",
+        files=[f"docs/measured/{PROFILE}_{n}" for n in SNAPSHOTS],
     log:
         f"{LOGS}/report/snapshots.log",
     params:
-        settings=as_json({"profile": PROFILE, "config_hash": config_hash(CFG),
-                          "files": CFG["report"]["snapshot_files"]}),
+        settings=as_json({"profile": PROFILE, "config_hash": config_hash(CFG), "files": SNAPSHOTS}),
+        # not an output: Snakemake would remove it before the job, and the lines of the files
+        # this job does not copy would be lost
+        manifest=f"docs/measured/{PROFILE}_MANIFEST.md",
     shell:
-        "python -m shearcal snapshots --settings {params.settings:q} --manifest {output.manifest} "
+        "python -m shearcal snapshots --settings {params.settings:q} --manifest {params.manifest} "
         "--sources {input.files} --outputs {output.files} > {log} 2>&1"

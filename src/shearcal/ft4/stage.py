@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
+import yaml  # noqa: E402
 
 from shearcal.core import atomic  # noqa: E402
 from shearcal.core.provenance import provenance_attrs  # noqa: E402
@@ -253,13 +254,45 @@ def figure12(rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def paper_comparison_markdown(ds: xr.Dataset, paper: list[dict]) -> str:
+    """Table 6 in the paper's layout: its values beside ours, pair by pair (ours: table6.nc)."""
+    lines = ["## Table 6 beside the paper's", "",
+             "Ours: HSS on the calibration's base numerics; SC: the FT4 runs of the default cell and loading "
+             "(the torque method by eq 30 as the paper reads it; the local method's radial mean beyond R_i). "
+             "Paper: Angus et al. (2020) Table 6. A run that is not ok shows its state, not a number.", "",
+             "| mu | mu_r | paper HSS | ours HSS tau/P | ours HSS tau/sigma_zz | paper SC torque | ours SC torque | "
+             "paper SC local | ours SC local | ours local - HSS tau/sigma_zz | status |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for k in range(ds.sizes["pair"]):
+        mu, mu_r = float(ds["mu"][k]), float(ds["mu_r"][k])
+        ref = next((e for e in paper if abs(e["mu"] - mu) < 1e-9 and abs(e["mu_r"] - mu_r) < 1e-9), None)
+
+        def pp(key):
+            return f"{ref[key]:.3f} +- {ref[key + '_pm']:.3f}" if ref else "-"
+
+        def ours(var):
+            v, se = float(ds[var][k]), float(ds[var + "_sem"][k])
+            return f"{v:.3f} +- {se:.3f}" if math.isfinite(v) else str(ds["status"].values[k])
+
+        gap = float(ds["mu_star_local"][k]) - float(ds["mu_star_hss_zz"][k])
+        lines.append(f"| {mu:.2f} | {mu_r:.2f} | {pp('hss')} | {_f(float(ds['mu_star_hss_P'][k])) or 'not run'} | "
+                     f"{_f(float(ds['mu_star_hss_zz'][k])) or 'not run'} | {pp('sc_torque')} | {ours('mu_star_torque')} | "
+                     f"{pp('sc_local')} | {ours('mu_star_local')} | {_f(gap) or '-'} | {ds['status'].values[k]} |")
+    return "\n".join(lines) + "\n"
+
+
 def write_table6(settings: dict, runs: list[Path], hss_runs: list[Path], out_nc: Path, out_md: Path,
-                 figures: dict[int, Path]) -> xr.Dataset:
+                 figures: dict[int, Path], paper: Path | None = None) -> xr.Dataset:
     rows = _runs(runs)
     hss = _hss(hss_runs)
     ds = table6_dataset(settings["ft4"], rows, hss)
     atomic.write_netcdf(ds, out_nc)
-    atomic.write_text(out_md, table6_markdown(rows, hss))
+    md = table6_markdown(rows, hss)
+    if paper is not None:
+        ref = yaml.safe_load(Path(paper).read_text())["table6_bulk_friction"]
+        head, rest = md.split("\n\n", 1)
+        md = head + "\n\n" + paper_comparison_markdown(ds, ref) + "\n## Every run of the stage\n\n" + rest
+    atomic.write_text(out_md, md)
     exp = settings.get("mu_star_exp")
     figure9(rows, figures[9])
     figure10(rows, figures[10])

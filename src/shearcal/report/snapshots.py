@@ -42,9 +42,29 @@ def write_snapshots(profile: str, config_hash: str, files: dict[str, str], sourc
                 shutil.copyfile(src, tmp)
         rows.append({"file": out.name, "source": f"results/{profile}/{rel}",
                      "sha256": hashlib.sha256(out.read_bytes()).hexdigest()[:16]})
+    for r in rows:
+        r.update(commit=commit[:12], config_hash=config_hash)
+    kept = [r for r in read_manifest(manifest) if r["file"] not in {n["file"] for n in rows}]
     lines = [f"# docs/measured: {profile} profile snapshots", "",
-             f"Written by `make snapshots` (rule snapshots): commit {commit}, profile {profile}, config hash "
-             f"{config_hash}. Do not edit: rerun the command.", "", "| file | from | sha256 (16) |", "|---|---|---|"]
-    lines += [f"| {r['file']} | {r['source']} | {r['sha256']} |" for r in rows]
+             "Written by `make snapshots` (rule snapshots), a line per copy with the commit and config hash "
+             "it was made at (a partial run, report.snapshot_only, keeps the others' lines). Do not edit: "
+             "rerun the command.", "", "| file | from | sha256 (16) | commit | config hash |", "|---|---|---|---|---|"]
+    lines += [f"| {r['file']} | {r['source']} | {r['sha256']} | {r['commit']} | {r['config_hash']} |"
+              for r in sorted(kept + rows, key=lambda r: r["file"])]
     atomic.write_text(manifest, "\n".join(lines) + "\n")
     return rows
+
+
+def read_manifest(manifest: Path) -> list[dict]:
+    """The copies a manifest lists (none if it does not exist); lines of the older layout
+    without commit and hash columns read as commit 'unknown'."""
+    if not Path(manifest).exists():
+        return []
+    out = []
+    for line in Path(manifest).read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if not line.startswith("|") or cells[0] in ("file", "") or set(cells[0]) <= {"-"}:
+            continue
+        cells += ["unknown"] * (5 - len(cells))
+        out.append(dict(zip(("file", "source", "sha256", "commit", "config_hash"), cells[:5])))
+    return out
