@@ -251,6 +251,9 @@ def test_a_run_never_shears_a_bed_of_other_settings(tmp_path):
         (tmp_path / f).write_text("x")
     _forget_other_consolidation(tmp_path, "small-paper_sigma5000_E2.5e8_aaaaaaaa")
     assert (tmp_path / "consolidated.txt").exists() and (tmp_path / "consolidated.restart").exists()
+    # the same name, another record (the shared bed was consolidated again): another bed
+    _forget_other_consolidation(tmp_path, "small-paper_sigma5000_E2.5e8_aaaaaaaa record 0123456789abcdef")
+    assert not (tmp_path / "consolidated.txt").exists()
 
 
 @pytest.mark.lammps

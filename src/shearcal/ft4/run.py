@@ -10,6 +10,7 @@ the torque balance, with status ``ok``, ``unstable``, ``failed`` or a named flow
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import json
 import math
 import re
@@ -84,8 +85,9 @@ def consolidate_ft4(settings: dict, name: str, out_json: Path, log_file: Path, r
 
 
 def _forget_other_consolidation(workdir: Path, name: str) -> None:
-    """A run resumes after consolidation only from the bed its settings make: a consolidated
-    restart of other settings (the cell or the stress changed since) is removed first."""
+    """A run resumes after consolidation only from the bed it is given: a consolidated restart
+    of another (the cell or the stress changed since, or its shared bed was made again) is
+    removed first. ``name`` identifies the bed."""
     stamp = workdir / "consolidation_name.txt"
     if stamp.exists() and stamp.read_text().strip() == name:
         return
@@ -128,7 +130,12 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
     with own_workdir(workdir) as lock:
         watch_parent()
         started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-        _forget_other_consolidation(workdir, consolidation_name(config, run))
+        # the bed a resumed run may keep: a shared one by its record (a bed consolidated again
+        # under the same name, e.g. after a template change, is another bed), its own by name
+        bed_id = (f"{consolidation_name(config, run)} record "
+                  f"{hashlib.sha256(Path(consolidated).read_bytes()).hexdigest()[:16]}" if consolidated
+                  else consolidation_name(config, run))
+        _forget_other_consolidation(workdir, bed_id)
         shared = _take_consolidation(consolidated, workdir) if consolidated else None
         if shared is not None and shared["status"] != "ok":
             return _write_failed(config, run, name, out_nc, f"consolidation {shared['consolidation']} "
