@@ -10,6 +10,19 @@ existing one aside, and puts the original back when it stops (also after a failu
 
 The daemons' own ports are picked free at start, munged has its own socket (``AuthInfo``), so
 a munged or SLURM of the machine is never touched.
+
+**Job ids and MPICH's shared memory** (issue 15). Under ``srun --mpi=pmi2`` the PMI job id of a
+step is ``<job id>.<step id>``; MPICH 5 (the ``mpich`` wheel) names the node's shared-memory
+segment after it, ``/dev/shm/mpich_shm_<FNV-1a of that id, hex>_<node>``, and opens a segment
+of that name that already exists as its own (``MPL_initshm_open``: whoever fails O_EXCL joins).
+A step killed by scancel leaves its segment behind (measured: it outlived the job), and a fresh
+cluster numbers its jobs from 1 again, so the same-numbered step of the next test cluster mapped
+the dead one's segment and spun in MPI_Init for ever (measured: jobs 1 and 2, whose ``1.0`` and
+``2.0`` segments were left, hung with both ranks mapping them; job 3 started in 3 s; with the
+two moved aside all three started; with ``2.0``'s put back, job 2 hung again). So the cluster
+starts its job ids past every leftover segment in /dev/shm (:func:`first_free_job_id`), and its
+``Epilog`` removes each job's segments when the job has ended (:func:`remove_job_segments`), as a
+site's epilog cleans /dev/shm.
 """
 
 from __future__ import annotations
@@ -17,10 +30,12 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
+import re
 import shutil
 import signal
 import socket
 import subprocess
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +43,12 @@ from pathlib import Path
 SYSTEM_CONF = Path("/etc/slurm/slurm.conf")
 LOCK_FILE = Path("/run/lock/shearcal-slurm-test.lock")
 DAEMONS = ("munged", "slurmctld", "slurmd")
+SHM_DIR = Path("/dev/shm")
+# a test cluster runs at most JOB_SPAN jobs of at most STEP_SPAN steps each (a job is one rule:
+# one srun, and one more per start-up attempt): the step names kept free of leftovers at start
+JOB_SPAN = 100
+STEP_SPAN = 64
+_SEGMENT_RE = re.compile(r"mpich_(?:shm|vci)_([0-9a-f]+)_\d+")
 
 
 class ClusterError(RuntimeError):
@@ -37,6 +58,51 @@ class ClusterError(RuntimeError):
 def missing_daemons() -> list[str]:
     return [d for d in (*DAEMONS, "sbatch", "srun", "squeue", "scancel") if shutil.which(d) is None
             and not Path("/usr/sbin", d).exists()]
+
+
+def mpich_world_id(pmi_job_id: str) -> int:
+    """MPICH's world id of a PMI job id (``MPIR_pmi_init``: uthash's HASH_FNV, 32-bit FNV-1a of its
+    bytes), the hex in the name of the node's segment ``mpich_shm_<world id>_<node>``."""
+    h = 2166136261
+    for byte in pmi_job_id.encode():
+        h = ((h ^ byte) * 16777619) & 0xFFFFFFFF
+    return h
+
+
+def step_world_ids(job_id: int, steps: int = STEP_SPAN) -> set[int]:
+    """World ids of steps 0 .. steps-1 of SLURM job ``job_id`` (PMI2's job id is ``<job>.<step>``)."""
+    return {mpich_world_id(f"{job_id}.{step}") for step in range(steps)}
+
+
+def mpich_segments(shm_dir: Path = SHM_DIR) -> dict[int, list[Path]]:
+    """MPICH segments in ``shm_dir`` by world id."""
+    found: dict[int, list[Path]] = {}
+    for path in shm_dir.iterdir() if shm_dir.is_dir() else ():
+        m = _SEGMENT_RE.fullmatch(path.name)
+        if m:
+            found.setdefault(int(m.group(1), 16), []).append(path)
+    return found
+
+
+def first_free_job_id(shm_dir: Path = SHM_DIR, jobs: int = JOB_SPAN, steps: int = STEP_SPAN) -> int:
+    """The smallest first job id from which ``jobs`` jobs of ``steps`` steps each name no segment
+    left in ``shm_dir`` (a leftover of a dead step hangs the same-named step in MPI_Init)."""
+    present = set(mpich_segments(shm_dir))
+    first = 1
+    while True:
+        clash = [j for j in range(first, first + jobs) if step_world_ids(j, steps) & present]
+        if not clash:
+            return first
+        first = max(clash) + 1
+
+
+def remove_job_segments(job_id: int, shm_dir: Path = SHM_DIR, steps: int = STEP_SPAN) -> list[Path]:
+    """Unlink the segments of job ``job_id``'s steps (the Epilog: the job's processes are gone)."""
+    ids = step_world_ids(job_id, steps)
+    removed = [p for wid, paths in mpich_segments(shm_dir).items() if wid in ids for p in paths]
+    for p in removed:
+        p.unlink(missing_ok=True)
+    return removed
 
 
 def _free_port() -> int:
@@ -66,6 +132,7 @@ class Cluster:
     _lock: object = None
     _backup: Path | None = None
     _wrote_conf: bool = False
+    first_job_id: int = 0  # FirstJobId of slurm.conf (set at start)
 
     # ---- layout ----
     @property
@@ -74,6 +141,10 @@ class Cluster:
 
     def log(self, daemon: str) -> Path:
         return self.root / "log" / f"{daemon}.log"
+
+    @property
+    def epilog(self) -> Path:
+        return self.root / "epilog"
 
     @property
     def env(self) -> dict[str, str]:
@@ -136,7 +207,7 @@ class Cluster:
     def daemon_logs(self) -> str:
         """The tail of each daemon's log: what a failing test prints."""
         parts = []
-        for d in DAEMONS:
+        for d in (*DAEMONS, "epilog"):
             p = self.log(d)
             if p.exists():
                 parts.append(f"--- {p} ---\n" + "\n".join(p.read_text(errors="replace").splitlines()[-30:]))
@@ -195,8 +266,19 @@ class Cluster:
 
     def _write_conf(self) -> None:
         r = self.root
+        self.first_job_id = first_free_job_id()
+        # exit 0 whatever happens: a failing epilog drains the node
+        self.epilog.write_text(f"""#!/bin/sh
+# the ended job's MPICH segments (tests/slurm_cluster.py: remove_job_segments)
+"{sys.executable}" "{Path(__file__).resolve()}" epilog "$SLURM_JOB_ID" >>"{self.log('epilog')}" 2>&1
+exit 0
+""")
+        self.epilog.chmod(0o755)
         text = f"""# generated by shearcal's SLURM test (tests/slurm_cluster.py); removed when it stops
 ClusterName=shearcaltest
+# past every MPICH segment left in /dev/shm (a fresh cluster would number its jobs from 1 again)
+FirstJobId={self.first_job_id}
+Epilog={self.epilog}
 SlurmctldHost={self.node}(127.0.0.1)
 SlurmctldPort={_free_port()}
 SlurmdPort={_free_port()}
@@ -237,3 +319,8 @@ PartitionName={self.partition} Nodes={self.node} Default=YES MaxTime=INFINITE St
             os.replace(SYSTEM_CONF, self._backup)
         shutil.copyfile(self.conf, SYSTEM_CONF)
         self._wrote_conf = True
+
+
+if __name__ == "__main__" and len(sys.argv) == 3 and sys.argv[1] == "epilog":
+    for gone in remove_job_segments(int(sys.argv[2])):
+        print(f"job {sys.argv[2]}: removed {gone}")

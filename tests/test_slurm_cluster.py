@@ -33,7 +33,7 @@ import yaml
 
 from conftest import REPO
 from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
-from slurm_cluster import Cluster, ClusterError, missing_daemons
+from slurm_cluster import Cluster, ClusterError, mpich_segments, missing_daemons, step_world_ids
 
 pytestmark = [pytest.mark.lammps, pytest.mark.slurm]
 
@@ -50,7 +50,7 @@ runner:
 networks:
   runs: []              # the smoke profile's continue runs this overlay leaves out
 cluster:
-  start_timeout_s: 30   # a hung MPI start-up (the second job of a fresh cluster, often) costs 30 s
+  start_timeout_s: 30   # the start-up watch stays armed; the tests require it never to fire
 """
 _cfg = load_config(REPO / "config" / "smoke.yaml", overrides=yaml.safe_load(OVERLAY))
 RUN = hss_run_name(resolve_hss_run(_cfg, 0))
@@ -109,6 +109,13 @@ def _run(cmd, root, env=None, timeout=300) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=timeout, env=env)
 
 
+def _assert_started_at_once(root: Path) -> None:
+    """No launch of the run needed the start-up watch: a retry would hide an MPI_Init hang (a dead
+    step's shared memory of the same name, issue 15) behind a passing test."""
+    rule_log = (root / f"logs/smoke/hss/{RUN}.log").read_text()
+    assert "MPI start-up hung" not in rule_log, rule_log[-3000:]
+
+
 def _job_info(cluster: Cluster, job_id: str) -> dict[str, str]:
     out = subprocess.run(["scontrol", "show", "job", job_id], capture_output=True, text=True, env=cluster.env).stdout
     return dict(re.findall(r"([\w/:]+)=(\S+)", out))
@@ -133,6 +140,7 @@ def slurm_run(cluster, tmp_path_factory):
     out = _run(_slurm_command(cluster, "hss_runs"), root, env=cluster.env)
     text = out.stdout + out.stderr
     assert out.returncode == 0, text[-4000:] + "\n" + cluster.daemon_logs()
+    _assert_started_at_once(root)
     return root, text
 
 
@@ -201,6 +209,13 @@ def test_cancelled_job_is_reported_and_resumes(cluster, slurm_run, tmp_path_fact
     assert proc.returncode != 0, text[-3000:]
     assert not (root / RUN_NC).exists(), "the run finished before scancel reached it"
     assert _job_info(cluster, running[0])["JobState"] == "CANCELLED"
+    # the killed step's ranks never unlink their segment: the cluster's Epilog does, once the job
+    # has ended (without it, the segment outlived the cluster and hung the step of the same name)
+    ids, deadline = step_world_ids(int(running[0])), time.monotonic() + 30
+    while (left := [p for wid, ps in mpich_segments().items() if wid in ids for p in ps]) \
+            and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert not left, f"segments of the cancelled job {running[0]} left: {left}\n{cluster.daemon_logs()}"
     # Snakemake names the failed job and its SLURM log
     assert "Error in rule hss" in text, text[-3000:]
     logs = re.findall(r"(\S*slurm_logs\S*\.log)", text)
@@ -209,6 +224,7 @@ def test_cancelled_job_is_reported_and_resumes(cluster, slurm_run, tmp_path_fact
 
     again = _run(cmd, root, env=cluster.env)
     assert again.returncode == 0, (again.stdout + again.stderr)[-4000:]
+    _assert_started_at_once(root)
     ds = xr.open_dataset(root / RUN_NC)
     assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
     assert "read_restart" in ds.attrs["lammps_input"]
