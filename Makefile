@@ -44,8 +44,7 @@ slurm-deps:
 test: setup slurm-deps
 	$(VENV)/bin/pytest
 
-# the scancel-and-resubmit test on the one-host cluster: its job's MPI start-up under srun
-# hung in all three watchdog attempts in 2 of 2 runs on 2026-12-17 (issue 15's open item)
+# the scancel-and-resubmit test on the one-host cluster alone (make test runs it too)
 test-slurm-faults: setup slurm-deps
 	$(VENV)/bin/pytest -m slurm_faults tests/test_slurm_cluster.py
 

@@ -277,8 +277,9 @@ cluster:                        # job sizes on a cluster (runner.launcher: srun)
   # measured: plugin granular/paper, EPSD, 1 MPI rank, N = 4000, this project's 2-core machine
   # (docs/measured/default_engines.md; README "Cost"); 2 ranks scaled 1.801x = 0.90 efficiency
   atom_steps_per_second_per_task: 7.81e6
-  # under srun the wheel's MPICH sometimes never leaves MPI_Init (2 of 18 batch jobs on the test
-  # cluster, with ofi or UCX alike): a launch silent this long is stopped and started again
+  # a launch that prints no banner this long is stopped and started again: the wheel's MPICH
+  # spins in MPI_Init for ever when a dead step left /dev/shm/mpich_shm_* under its name (a
+  # cluster that numbers jobs from 1 again; the test cluster avoids and cleans those, issue 15)
   start_timeout_s: 120
   start_attempts: 3
   parallel_efficiency: 0.9

@@ -148,9 +148,11 @@ def run_lammps(
     start = time.monotonic()
     # children's rusage includes the MPI ranks once mpirun has reaped them and we have reaped it
     cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    # Under srun, the wheel's MPICH sometimes never leaves MPI_Init (both ranks spinning, no
-    # output: 2 of 18 jobs on the one-host test cluster): a launch that prints no banner within
-    # the start timeout is killed and started again. Nothing has been written by then.
+    # Under srun, the wheel's MPICH never leaves MPI_Init (both ranks spinning, no output) when
+    # a dead step left its shared memory under the same name (PMI2 job id <job>.<step>; a
+    # cluster whose job ids start again at 1: tests/slurm_cluster.py): a launch that prints no
+    # banner within the start timeout is killed and started again, as a new step of its own
+    # name. Nothing has been written by then.
     timeout, attempts = start_watch() if launcher != LOCAL else (None, 1)
     for attempt in range(1, attempts + 1):
         lines: list[str] = []
