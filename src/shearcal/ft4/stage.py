@@ -161,7 +161,8 @@ def table6_markdown(rows: list[dict], hss: dict) -> str:
 
 
 def _label(r: dict) -> str:
-    return f"({r['mu']:.2f}, {r['mu_r']:.2f}) {r['loading']}"
+    tag = r["run"].get("tag")
+    return f"({r['mu']:.2f}, {r['mu_r']:.2f}) {r['loading']}" + (f" {tag}" if tag else "")
 
 
 def _ok(rows):
