@@ -151,7 +151,7 @@ print "RESULT zgap $(z[2]-z[1]:%.12g)"
 
 @pytest.fixture(scope="module")
 def tiny_cell(tmp_path_factory):
-    """The smoke cell in the instrument's loading (the head holds sigma), mu_w = 0.3, tight settling."""
+    """The smoke cell in the instrument's loading (head and lid hold sigma), mu_w = 0.3, tight settling."""
     config = load_config(SMOKE, overrides={"ft4": {"defaults": {"loading": "instrument", "stress_settle_tolerance": 0.005},
                                                    "runs": [{"wall_friction": 0.3}]}})
     name, = ft4_runs_by_name(config)
@@ -163,9 +163,10 @@ def tiny_cell(tmp_path_factory):
 
 @pytest.mark.lammps
 def test_tiny_cell_holds_the_set_stress_at_rest(tiny_cell):
+    """The instrument's scheme holds sigma from above: head and lid over the cup's section."""
     config, ds, _ = tiny_cell
     sigma = config["ft4"]["defaults"]["normal_stress_Pa"]
-    assert ds.attrs["consolidated_sigma_head_Pa"] == pytest.approx(sigma, rel=0.01)
+    assert ds.attrs["consolidated_sigma_top_Pa"] == pytest.approx(sigma, rel=0.01)
 
 
 @pytest.mark.lammps

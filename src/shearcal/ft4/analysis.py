@@ -103,8 +103,10 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     attrs: dict = {"steady_start_time_s": discard_s, "steady_start_rotation_deg": float(run["discard_deg"])}
     if window.sum() < 10:
         return series, "failed", "fewer than 10 time-series rows in the steady window"
-    # torque method (eqs 30-32): the paper's sigma from the base force, the instrument's from the head's
-    normal_force = series["base_force"] if run["loading"] == "paper" else series["head_force"]
+    # torque method (eqs 30-32): the paper's sigma from the base force, the instrument's from the
+    # load from above (head and lid: what its servo holds)
+    normal_force = (series["base_force"] if run["loading"] == "paper"
+                    else series["head_force"] - series["lid_force"])
     torque_on_bed = -series["head_torque"].values
     tm = bulk_friction_torque_method(series["time"].values, torque_on_bed, normal_force.values, discard_s,
                                      g.blade_tip_radius, normal_stress_radius=g.blade_tip_radius)

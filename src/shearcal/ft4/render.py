@@ -16,10 +16,12 @@ RESUME_STAGES = ["header", "resume", "common", "shear"]
 CONSOLIDATION_STAGES = ["header", "fill", "common", "place", "consolidate", "consolidation_done"]
 FT4_STAGES = sorted(set(FRESH_STAGES) | set(RESUME_STAGES) | set(CONSOLIDATION_STAGES))
 
-# where each loading scheme reads the normal stress its servo holds (the servo moves the base)
+# where each loading scheme reads the normal stress its servo holds (the servo moves the base):
+# the paper's at the base; the instrument's from above, head and lid over the cup's section
+# (the head alone holding sigma pi R_e^2 would press the bed under it at (R_e/R_c)^2 sigma)
 LOADING = {
     "paper": {"servo_wall": "base"},
-    "instrument": {"servo_wall": "head"},
+    "instrument": {"servo_wall": "top"},
 }
 
 # time-series columns of fix ave/time in shear.in (after the step column), with units

@@ -217,6 +217,8 @@ def _consolidation_attrs(stages: list[str]) -> dict:
     for line in stages:
         m = re.search(r"consolidated sigma_base = (\S+) sigma_head = (\S+) z_base = (\S+)", line)
         if m:
+            top = re.search(r"sigma_top = (\S+)", line)
             return {"consolidated_sigma_base_Pa": float(m[1]), "consolidated_sigma_head_Pa": float(m[2]),
-                    "consolidated_base_height_m": float(m[3])}
+                    "consolidated_base_height_m": float(m[3]),
+                    **({"consolidated_sigma_top_Pa": float(top[1])} if top else {})}
     return {}
