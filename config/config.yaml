@@ -239,6 +239,10 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     consolidate_max_chunks: 60
     stress_settle_tolerance: 0.02
     settle_speed_m_s: 0.015     # consolidation ends when the rms bed speed is below this
+    # a viscous drag (time constant m/gamma) while the jammed, frictionless bed settles: without
+    # it the 60 d_p bed rang (base and head stress swapping 12.8 / 0.3 kPa) for 170k+ steps in
+    # the instrument's scheme; with 1 ms it settled in 68,000 steps (2026-12-17). Off before the shear.
+    settle_damping_time_s: 1.0e-3
     gravity_m_s2: 9.81
     leak_fraction_bound: 0.02   # bed particles above the head disc, as a fraction of the bed
     shear_zone_dp: [0.0, 5.0]   # the local method's z band: 0-5 d_p below the blades' lower edge

@@ -726,6 +726,7 @@ $defs:
     consolidate_max_chunks: {type: integer, minimum: 1, maximum: 100000}
     stress_settle_tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: "|s/sigma - 1| that ends consolidation [1]"}
     settle_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 10, description: "rms bed speed that ends consolidation [m/s]"}
+    settle_damping_time_s: {type: number, exclusiveMinimum: 0, maximum: 1, description: "time constant m/gamma of a viscous drag on the bed while the jammed bed settles, off before the shear [s]"}
     gravity_m_s2: {type: number, minimum: 0, maximum: 100, description: "gravity [m/s^2]"}
     leak_fraction_bound: {type: number, minimum: 0, maximum: 1, description: "bed fraction above the head disc that fails a run [1]"}
     shear_zone_dp: {type: array, items: {type: number, minimum: 0, maximum: 100}, minItems: 2, maxItems: 2, description: "local method's band below the blades [d_p]"}
@@ -740,7 +741,7 @@ $defs:
                wall_friction, normal_stress_Pa, inertial_number, shear_band_height_dp, rotation_deg, discard_deg,
                snapshots, timestep_fraction, fill_spacing_dp, seed, servo_fast_strain_rate, servo_strain_rate,
                consolidate_chunk_steps, consolidate_max_chunks, stress_settle_tolerance, settle_speed_m_s,
-               gravity_m_s2, leak_fraction_bound, shear_zone_dp, coarse_graining_cell_dp, flow_near_depth_dp,
+               settle_damping_time_s, gravity_m_s2, leak_fraction_bound, shear_zone_dp, coarse_graining_cell_dp, flow_near_depth_dp,
                flow_far_depth_dp, torque_balance_tolerance]
     properties: *ft4_run_props
   ft4_run_override:

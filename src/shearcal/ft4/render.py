@@ -102,6 +102,8 @@ def ft4_values(config: dict, run: dict, workdir: Path, s: Ft4Setup, *, base_z0: 
         consolidate_fast_max_chunks=5 * run["consolidate_max_chunks"],
         stress_settle_tolerance=_g(run["stress_settle_tolerance"]),
         settle_kinetic_energy=_g(s.settle_kinetic_energy),
+        # fix viscous gamma = m / tau [kg/s]: a bed particle's velocity decays over tau
+        settle_damping_gamma=_g(material.mass / float(run["settle_damping_time_s"])),
         kinetic_energy_bound=_g(s.kinetic_energy_bound),
         overlap_bound=_g(s.overlap_bound),
         thermo_every=s.output_every * 10,
