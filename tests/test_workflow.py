@@ -356,6 +356,8 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
     md = (smoke_tree / "results/smoke/ft4/table6.md").read_text()
     assert "rigid_rotation" in md
     # the paper's Table 6 beside ours: its (0.25, 0) local value and our local - HSS gap
+    paper_cell = yaml.safe_load((smoke_tree / "data/reference/angus2020_tables.yaml").read_text())["experiments"]["ft4_shear_cell"]
+    assert f"the paper's cell: {1 - (paper_cell['head_radius_Rc'] / paper_cell['cup_radius_Re']) ** 2:.3f}" in md
     row = next(ln for ln in md.splitlines() if ln.startswith("| 0.25 | 0.00 | 0.337 +- 0.012"))
     assert "0.344 +- 0.023" in row
     gap = float(row.split("|")[10])

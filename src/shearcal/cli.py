@@ -15,6 +15,15 @@ from pathlib import Path
 from shearcal.core.config import ConfigError, load_config
 
 
+def _add_lammps_job(p, out_help: str) -> None:
+    """The arguments of every job that runs LAMMPS: its output, its log, how many ranks and how."""
+    p.add_argument("--out", required=True, help=out_help)
+    p.add_argument("--log", required=True, help="LAMMPS log file")
+    p.add_argument("--ranks", type=int, default=1)
+    p.add_argument("--launcher", default="local",
+                   help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
+
+
 def _add_settings(p: argparse.ArgumentParser) -> None:
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--settings", help="the job's settings as JSON (what the workflow passes)")
@@ -41,29 +50,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("hss", help="run one homogeneous simple shear simulation")
     _add_settings(p)
     p.add_argument("--run", required=True, help="run name, e.g. plugin-epsd_mu0.25_mur0.2_eta0.3_E2.5e8_N4000_I1e-3")
-    p.add_argument("--out", required=True, help="run.nc to write")
-    p.add_argument("--log", required=True, help="LAMMPS log file")
-    p.add_argument("--ranks", type=int, default=1)
-    p.add_argument("--launcher", default="local",
-                   help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
+    _add_lammps_job(p, "run.nc to write")
     p = sub.add_parser("sizing", help="HSS jobs, MPI tasks, runtime and core-hours per stage on a cluster")
     p.add_argument("config", nargs="*", metavar="FILE", help="config overlay(s) on config/config.yaml")
     p = sub.add_parser("ft4-run", help="run one FT4 shear-cell simulation: run.nc")
     _add_settings(p)
     p.add_argument("--run", required=True, help="FT4 run name")
-    p.add_argument("--out", required=True, help="run.nc to write")
-    p.add_argument("--log", required=True, help="LAMMPS log file")
-    p.add_argument("--ranks", type=int, default=1)
-    p.add_argument("--launcher", default="local",
-                   help="'local' (the mpich wheel's mpiexec) or a launcher prefix, e.g. 'srun --mpi=pmi2' (+ -n RANKS)")
+    _add_lammps_job(p, "run.nc to write")
     p.add_argument("--consolidated", default=None, help="a shared consolidation's consolidation.json to shear from")
     p = sub.add_parser("ft4-consolidate", help="fill and consolidate one FT4 cell for the runs that shear from it")
     _add_settings(p)
     p.add_argument("--name", required=True, help="consolidation name")
-    p.add_argument("--out", required=True, help="consolidation.json to write (the restart beside it, in work/)")
-    p.add_argument("--log", required=True, help="LAMMPS log file")
-    p.add_argument("--ranks", type=int, default=1)
-    p.add_argument("--launcher", default="local", help="as for ft4-run")
+    _add_lammps_job(p, "consolidation.json to write (the restart beside it, in work/)")
     p = sub.add_parser("ft4-table", help="Table 6 (torque and local mu* beside HSS) and Figs. 9-12 from FT4 run.nc files")
     _add_settings(p)
     p.add_argument("--hss-runs", nargs="*", default=[], help="HSS run.nc files of the table's pairs (the HSS column)")

@@ -42,6 +42,20 @@ from shearcal.ft4.setup import ft4_setup
 HEAD_DENSITY_FACTOR = 1.0e6
 
 
+def _checked_job(config: dict, run: dict, name: str, spelled: str, kind: str, out: Path):
+    """(setup, work directory) of an FT4 job, refused before anything runs if its name does not
+    spell its settings or its cell is impossible."""
+    if spelled != name:
+        raise ConfigError(f"{kind} name '{name}' does not spell the settings given (they name '{spelled}')")
+    setup = ft4_setup(config, run)
+    problems = check_geometry(setup.geometry)
+    if problems:
+        raise ConfigError(f"{kind} {name}: " + "; ".join(problems))
+    workdir = (Path(out).parent / "work").resolve()
+    workdir.mkdir(parents=True, exist_ok=True)
+    return setup, workdir
+
+
 CONSOLIDATION_FILES = ("consolidated.restart", "consolidated.txt")  # the state file last: it says the restart is whole
 
 
@@ -53,15 +67,7 @@ def consolidate_ft4(settings: dict, name: str, out_json: Path, log_file: Path, r
     that fails is recorded as such (no restart); its runs then fail with its reason."""
     out_json = Path(out_json)
     config, run = settings, settings["run"]
-    if consolidation_name(config, run) != name:
-        raise ConfigError(f"consolidation name '{name}' does not spell the settings given "
-                          f"(they name '{consolidation_name(config, run)}')")
-    setup = ft4_setup(config, run)
-    problems = check_geometry(setup.geometry)
-    if problems:
-        raise ConfigError(f"FT4 consolidation {name}: " + "; ".join(problems))
-    workdir = (out_json.parent / "work").resolve()
-    workdir.mkdir(parents=True, exist_ok=True)
+    setup, workdir = _checked_job(config, run, name, consolidation_name(config, run), "FT4 consolidation", out_json)
     with own_workdir(workdir) as lock:
         watch_parent()
         for stale in CONSOLIDATION_FILES:
@@ -119,14 +125,7 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
     without it the run fills and consolidates its own cell."""
     out_nc = Path(out_nc)
     config, run = settings, settings["run"]
-    if ft4_run_name(run) != name:
-        raise ConfigError(f"run name '{name}' does not spell the settings given (they name '{ft4_run_name(run)}')")
-    setup = ft4_setup(config, run)
-    problems = check_geometry(setup.geometry)
-    if problems:
-        raise ConfigError(f"FT4 run {name}: " + "; ".join(problems))
-    workdir = (out_nc.parent / "work").resolve()
-    workdir.mkdir(parents=True, exist_ok=True)
+    setup, workdir = _checked_job(config, run, name, ft4_run_name(run), "FT4 run", out_nc)
     with own_workdir(workdir) as lock:
         watch_parent()
         started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")

@@ -118,7 +118,7 @@ def _f(x, nd=3) -> str:
     return "" if not math.isfinite(x) else f"{x:.{nd}f}"
 
 
-def table6_markdown(rows: list[dict], hss: dict) -> str:
+def table6_markdown(rows: list[dict], hss: dict, paper_gap_share: float | None = None) -> str:
     head = ("| run | loading | mu | mu_r | mu_w | status | torque mu* (R_c area, eq 30) | SE | torque mu* (R_e area) | "
             "shear-plane torque mu* | cup torque beside the blades / head torque | local mu* | SE | HSS tau/P | HSS tau/sigma_zz | sigma_head/sigma_base | cup wall load / base | "
             "lid load / base | torque balance | bed co-rotation (far) | CPU [h] | atom-steps/s | consolidation (shared) | its CPU [h] |")
@@ -143,7 +143,8 @@ def table6_markdown(rows: list[dict], hss: dict) -> str:
             f"{r['rate']:.3g} | {r['bed']} | {_f(r['bed_cpu_h'], 3)} |")
     lines += ["", "## The torque method's gap to HSS, step by step", "",
               "Each column changes one thing in the step before it (ok runs only). Gap share: the head-cup "
-              "gap's part of the cup's cross-section, 1 - (R_c/R_e)^2 (the paper's cell: 0.078).", "",
+              "gap's part of the cup's cross-section, 1 - (R_c/R_e)^2"
+              + (f" (the paper's cell: {paper_gap_share:.3f})." if paper_gap_share is not None else "."), "",
               "| run | loading | gap share | eq 30 (R_c) | both stresses over pi R_e^2 | shear plane: less the cup torque beside "
               "the blades, load of head and lid | sigma_zz weighted as the torque weights it | shear-zone torque / "
               "plane torque | local, torque-weighted | local mu* | HSS tau/sigma_zz |",
@@ -255,6 +256,18 @@ def figure12(rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def _find_key(tree, key):
+    """The first value under ``key`` anywhere in a nested dict (the paper file's cell geometry)."""
+    if isinstance(tree, dict):
+        if key in tree:
+            return tree[key]
+        for v in tree.values():
+            found = _find_key(v, key)
+            if found is not None:
+                return found
+    return None
+
+
 def paper_comparison_markdown(ds: xr.Dataset, paper: list[dict]) -> str:
     """Table 6 in the paper's layout: its values beside ours, pair by pair (ours: table6.nc)."""
     lines = ["## Table 6 beside the paper's", "",
@@ -288,9 +301,14 @@ def write_table6(settings: dict, runs: list[Path], hss_runs: list[Path], out_nc:
     hss = _hss(hss_runs)
     ds = table6_dataset(settings["ft4"], rows, hss)
     atomic.write_netcdf(ds, out_nc)
-    md = table6_markdown(rows, hss)
-    if paper is not None:
-        ref = yaml.safe_load(Path(paper).read_text())["table6_bulk_friction"]
+    tables = yaml.safe_load(Path(paper).read_text()) if paper is not None else None
+    gap = None
+    if tables is not None:
+        cell = _find_key(tables, "ft4_shear_cell")
+        gap = 1.0 - (cell["head_radius_Rc"] / cell["cup_radius_Re"]) ** 2 if cell else None
+    md = table6_markdown(rows, hss, gap)
+    if tables is not None:
+        ref = tables["table6_bulk_friction"]
         head, rest = md.split("\n\n", 1)
         md = head + "\n\n" + paper_comparison_markdown(ds, ref) + "\n## Every run of the stage\n\n" + rest
     atomic.write_text(out_md, md)
