@@ -123,6 +123,7 @@ ft4:                            # a tiny cell (R_e = 5 d_p): every FT4 output in
       bed_height_dp: 14.0
   defaults:
     cell_name: tiny
+    wall_friction: 0.3          # a wall that holds the tiny bed (Table 6's row)
     inertial_number: 1.0e-2
     shear_band_height_dp: 3.0
     rotation_deg: 30.0
@@ -134,6 +135,6 @@ ft4:                            # a tiny cell (R_e = 5 d_p): every FT4 output in
     flow_near_depth_dp: [0.5, 2.0]
     flow_far_depth_dp: 4.0
   runs:                         # a wall that holds the bed (mu_w = 0.3) and one that cannot (mu_w = 0)
-    - {sliding_friction: 0.25, rolling_friction: 0.0, wall_friction: 0.3}
+    - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.0, wall_friction: 0.0}
   table_pairs: [[0.25, 0.0]]

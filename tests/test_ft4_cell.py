@@ -14,7 +14,7 @@ from shearcal.core.contact import pair_coeff, pair_style, wall_model
 from shearcal.core.lammps_env import plugin_library
 from shearcal.ft4.geometry import blade_positions, cell_geometry, check_geometry, disc_positions
 from shearcal.ft4.naming import (
-    consolidation_name, consolidation_run, ft4_run_name, ft4_runs_by_name, parse_ft4_run_name,
+    consolidation_name, consolidation_run, ft4_run_name, ft4_runs_by_name, parse_ft4_run_name, table_run_names,
 )
 from shearcal.ft4.run import HEAD_DENSITY_FACTOR, _forget_other_consolidation, consolidate_ft4, run_ft4
 from shearcal.hss.setup import material_of
@@ -239,6 +239,27 @@ def test_runs_share_a_consolidation_only_when_their_beds_are_the_same(smoke):
                   {"fill_spacing_dp": 1.05}):
         assert consolidation_name(smoke, {**base, **other}) != name, other
     assert consolidation_name({**smoke, "material": {**smoke["material"], "restitution": 0.5}}, base) != name
+
+
+def test_table6_reads_each_pairs_run_at_the_defaults_not_a_check_of_the_same_pair():
+    """The default profile runs (0.25, 0) at 3 and at 1 RPM (and with 6 d_p blades): Table 6's
+    row is the 3 RPM run at the default cell, loading and mu_w, whatever order the runs come in."""
+    from shearcal.ft4.stage import table6_dataset
+    from shearcal.workflow_support import ft4_table_settings
+
+    config = load_config()
+    names = [name for _, _, name in table_run_names(config)]
+    assert all(name.endswith("_muw0.1_E2.5e8_I3e-3") for name in names), names
+    settings = ft4_table_settings(config)["ft4"]
+    rows = [{"name": n, "mu": r["sliding_friction"], "mu_r": r["rolling_friction"], "status": "ok", "torque": k,
+             "torque_sem": 0.0, "local": float(k), "local_sem": 0.0}
+            for k, (n, r) in enumerate(sorted(ft4_runs_by_name(config).items()))]  # the 1 RPM run sorts first
+    ds = table6_dataset(settings, rows)
+    assert list(ds["run"].values) == names
+    assert ds["mu_star_local"].values.tolist() == [next(r["local"] for r in rows if r["name"] == n) for n in names]
+    # a pair with no run at the defaults is refused before anything runs
+    with pytest.raises(ConfigError, match="no configured FT4 run of the pair"):
+        table_run_names(load_config(overrides={"ft4": {"table_pairs": [[0.35, 0.1]]}}))
 
 
 def test_a_run_never_shears_a_bed_of_other_settings(tmp_path):

@@ -82,7 +82,9 @@ def ft4_settings(config: dict, name: str) -> dict:
 def ft4_table_settings(config: dict) -> dict:
     """The FT4 table's job: which runs make Table 6, and the experiment's mu* for Fig. 11."""
     ft4 = config["ft4"]
-    out = {"ft4": {"defaults": ft4["defaults"], "table_pairs": ft4.get("table_pairs") or []}}
+    from shearcal.ft4.naming import table_run_names
+
+    out = {"ft4": {"defaults": ft4["defaults"], "table_runs": table_run_names(config)}}
     cal = config.get("calibration") or {}
     if cal.get("experiment"):
         from shearcal.calibration.experiment import read_measurements

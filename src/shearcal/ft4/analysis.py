@@ -14,6 +14,7 @@ from shearcal.ft4.coarse_grain import (
     CylindricalGrid, bulk_friction_local_method, coarse_grain, radial_profiles, velocity_theta_field,
 )
 from shearcal.ft4.flow_state import FlowCriterion, classify_flow
+from shearcal.ft4.geometry import CellGeometry
 from shearcal.ft4.output import read_snapshots
 from shearcal.ft4.setup import Ft4Setup
 from shearcal.ft4.torque_method import bulk_friction_torque_method, ring_torque, torque_weighted_mean
@@ -95,6 +96,32 @@ def torque_budget(profiles: xr.Dataset, rho_edges: np.ndarray, plane_torque: flo
             "local_torque_weighted_mu_star": zone_torque / disc / sigma_w}
 
 
+def steady_snapshots(setup: Ft4Setup, workdir: Path) -> list:
+    """The run's dumped snapshots of its steady window (bed particles and their contacts)."""
+    shear_start = int((workdir / "shear_start.txt").read_text().split()[0])
+    return read_snapshots(workdir / "snapshots.txt", workdir / "contacts.txt", setup.timestep, shear_start)
+
+
+def local_method(g: CellGeometry, omega: float, z_band: tuple[float, float], base_z: float, snapshots: list,
+                 cell_size: float):
+    """The local method (eq 35, Fig. 11, Table 6's third column) on cells of ``cell_size`` [m]
+    from the consolidated base ``base_z`` to the head disc: the coarse-grained fields, the shear
+    zone's (``z_band`` [m]) radial profiles and the bulk mu* beyond R_i. Raises ValueError when
+    no cell centre lies in the band (cells taller than the shear zone)."""
+    grid = CylindricalGrid.regular(axis=(0.0, 0.0), rho_max=g.cup_radius, z_min=base_z,
+                                   z_max=g.head_disc_z, cell_size=cell_size)
+    fields = coarse_grain(grid, snapshots)
+    profiles = radial_profiles(fields, z_band, omega, g.blade_tip_radius, cup_radius=g.cup_radius)
+    local = bulk_friction_local_method(fields, z_band, omega, g.blade_tip_radius, rho_min=g.blade_root_radius,
+                                       rho_max=g.cup_radius)
+    return fields, profiles, local
+
+
+def consolidated_base(workdir: Path) -> float:
+    """z of the base after the consolidation [m] (the grid's floor)."""
+    return float((workdir / "consolidated.txt").read_text().split()[0])
+
+
 def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, workdir: Path) -> tuple[xr.Dataset, str, str]:
     """The run's Dataset (series, profiles, PDFs), its status and the reason."""
     g = setup.geometry
@@ -135,19 +162,12 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     attrs["lid_load_fraction"] = float(-w["lid_force"].mean() / w["base_force"].mean())
     attrs["head_to_base_stress_ratio"] = float(w["head_force"].mean() / w["base_force"].mean())
     # local method: coarse-grained snapshots of the steady window
-    shear_start = int((workdir / "shear_start.txt").read_text().split()[0])
-    snapshots = read_snapshots(workdir / "snapshots.txt", workdir / "contacts.txt", setup.timestep, shear_start)
+    snapshots = steady_snapshots(setup, workdir)
     if not snapshots:
         return series, "failed", "no snapshot of the steady window"
     z_band = shear_zone(setup, run)
     cell = float(run["coarse_graining_cell_dp"]) * g.diameter
-    base_z = float((workdir / "consolidated.txt").read_text().split()[0])
-    grid = CylindricalGrid.regular(axis=(0.0, 0.0), rho_max=g.cup_radius, z_min=base_z,
-                                   z_max=g.head_disc_z, cell_size=cell)
-    fields = coarse_grain(grid, snapshots)
-    profiles = radial_profiles(fields, z_band, setup.omega, g.blade_tip_radius, cup_radius=g.cup_radius)
-    local = bulk_friction_local_method(fields, z_band, setup.omega, g.blade_tip_radius, rho_min=g.blade_root_radius,
-                                       rho_max=g.cup_radius)
+    fields, profiles, local = local_method(g, setup.omega, z_band, consolidated_base(workdir), snapshots, cell)
     attrs.update(local.attrs())
     attrs.update(torque_budget(profiles, grid.rho_edges, float(np.mean(plane_torque[window])), g.cup_radius,
                                tm_plane.shear_stress_mean))

@@ -88,6 +88,20 @@ def _resolve(config: dict, entry: dict) -> dict:
 FT4_RUN_SOURCES = ("ft4", "wall_friction")
 
 
+def table_run_names(config: dict) -> list[tuple[float, float, str]]:
+    """Table 6's runs: (mu, mu_r, name) of each ``ft4.table_pairs`` pair at every FT4 default
+    (cell, loading, mu_w, speed, no tag), the run its row reads; checks such as the 1 RPM run
+    share the pair but not the row."""
+    out = [(float(mu), float(mu_r), ft4_run_name(_resolve(config, {"sliding_friction": mu, "rolling_friction": mu_r})))
+           for mu, mu_r in (config.get("ft4") or {}).get("table_pairs") or []]
+    configured = ft4_runs_by_name(config, FT4_RUN_SOURCES)
+    missing = [f"({mu:g}, {mu_r:g}): {name}" for mu, mu_r, name in out if name not in configured]
+    if missing:
+        raise ConfigError("ft4.table_pairs: no configured FT4 run of the pair at the ft4 defaults "
+                          f"(add it to ft4.runs): {'; '.join(missing)}")
+    return out
+
+
 def ft4_runs_by_name(config: dict, sources: tuple[str, ...] = ("ft4",)) -> dict[str, dict]:
     """The configured FT4 runs, resolved (defaults, cell, material E), by name: those of
     ``ft4.runs`` (the default: Table 6's stage) and, with ``sources=FT4_RUN_SOURCES``, also the

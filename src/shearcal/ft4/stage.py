@@ -77,14 +77,11 @@ def _hss(paths: list[Path]) -> dict:
 
 
 def table6_dataset(ft4: dict, rows: list[dict], hss: dict | None = None) -> xr.Dataset:
-    """The contract's table: the first run of each pair on the default cell and loading."""
-    d = ft4["defaults"]
-    pairs = ft4.get("table_pairs") or sorted({(r["mu"], r["mu_r"]) for r in rows})
-    chosen = []
-    for mu, mu_r in pairs:
-        match = [r for r in rows if abs(r["mu"] - mu) < 1e-9 and abs(r["mu_r"] - mu_r) < 1e-9
-                 and r["cell"] == d["cell_name"] and r["loading"] == d["loading"] and not r["run"].get("tag")]
-        chosen.append(match[0] if match else None)
+    """The contract's table: each pair's run at every FT4 default (``ft4.table_runs``:
+    (mu, mu_r, run name), :func:`shearcal.ft4.naming.table_run_names`)."""
+    by_name = {r["name"]: r for r in rows}
+    pairs = [(mu, mu_r) for mu, mu_r, _ in ft4["table_runs"]]
+    chosen = [by_name.get(name) for _, _, name in ft4["table_runs"]]
 
     def col(key, units, long_name):
         return ("pair", np.array([r[key] if r else math.nan for r in chosen], dtype=float),
