@@ -23,7 +23,7 @@ from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TA
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
                                        report_inputs, report_settings,
-                                       ft4_consolidation_of, ft4_consolidation_settings, ft4_hss_runs, ft4_settings, snapshot_selection, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
+                                       ft4_cell_size_settings, ft4_consolidation_of, ft4_consolidation_settings, ft4_hss_runs, ft4_settings, snapshot_selection, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
                                        wall_friction_settings, wall_friction_uses_calibration)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in

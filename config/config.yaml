@@ -163,6 +163,8 @@ report:                         # the reproduction report (rule report) and docs
     ft4_figure10.png: ft4/figure10.png
     ft4_figure11.png: ft4/figure11.png
     ft4_figure12.png: ft4/figure12.png
+    ft4_cell_size.md: ft4/cell_size/table.md   # the local method's cell size
+    ft4_cell_size.png: ft4/cell_size/figure.png
     wall_friction_table8.md: wall_friction/table8.md
     wall_friction_figure13.png: wall_friction/figure13.png
     table3.md: report/table3.md
@@ -258,6 +260,9 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     - {sliding_friction: 0.25, rolling_friction: 0.0, inertial_number: 1.0e-3}   # the 3 vs 1 RPM check (Omega / 3)
     - {sliding_friction: 0.25, rolling_friction: 0.0, tag: blade6, cell_overrides: {blade_height_dp: 6.0}}   # blade height
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
+  # the local method's cell size (rule ft4_cell_size): the paper's four and finer ones, for
+  # a cup of 10 d_p where the paper's 3.2 d_p is 0.32 R_e, not its 0.064 R_e
+  cell_size_study_dp: [7.0, 5.1, 3.9, 3.2, 2.5, 2.0, 1.6, 1.25, 1.0]
 wall_friction:                  # Table 8, Fig. 13 (paper A.2): FT4 runs over the cup's wall friction mu_w
   pair: [0.45, 0.15]            # (mu, mu_r) of the study (the paper's)
   mu_w: [0.05, 0.10, 0.15, 0.20]   # the paper's; its 0.05 rotated rigidly (no mu*)

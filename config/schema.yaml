@@ -327,8 +327,16 @@ properties:
       table_pairs:
         type: array
         default: []
-        description: "(mu, mu_r) pairs of Table 6, each matched to the first ok run of the default cell and loading"
+        description: "(mu, mu_r) pairs of Table 6, each read from its run at every ft4 default (which ft4.runs must list)"
         items: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 2, maxItems: 2}
+      cell_size_study_dp:
+        type: array
+        default: []
+        description: >
+          coarse-graining cell sizes [d_p] of the local method's cell-size study (rule ft4_cell_size,
+          paper section 5.3: 7, 5.1, 3.9, 3.2) on Table 6's runs, from their snapshots (no new
+          simulation); empty: no study
+        items: {type: number, minimum: 0.5, maximum: 20}
 
   wall_friction:
     type: object

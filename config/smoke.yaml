@@ -138,3 +138,4 @@ ft4:                            # a tiny cell (R_e = 5 d_p): every FT4 output in
     - {sliding_friction: 0.25, rolling_friction: 0.0}
     - {sliding_friction: 0.25, rolling_friction: 0.0, wall_friction: 0.0}
   table_pairs: [[0.25, 0.0]]
+  cell_size_study_dp: [3.0, 1.5, 1.0]   # 3 d_p: taller than the 2 d_p shear zone (a size with no number)

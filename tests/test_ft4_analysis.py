@@ -374,3 +374,42 @@ def test_flow_state_from_coarse_grained_particles(expected):
     assert u.dims == ("rho", "z") and u.attrs["units"] == "m s-1"
     criterion = fs.FlowCriterion.for_particles(D_P, rho_min=2 * D_P)
     assert fs.classify_flow(u, OMEGA, blade_bottom, criterion).state == expected
+
+
+def test_cell_size_study_finds_the_cells_that_resolve_the_blade_root():
+    """A shear zone that carries tau = mu P beyond the blades' root R_i and none inside it:
+    rings wider than R_i mix the core into the radial mean beyond R_i and read low, finer rings
+    (edges on R_i) approach mu as the kernel's smear of the step narrows; a slab taller than the
+    shear zone gives no number, and says so."""
+    from shearcal.ft4.cell_size import NO_CELL_IN_BAND, OK, converged_below, local_method_by_cell_size
+    from shearcal.ft4.geometry import cell_geometry
+
+    g = cell_geometry({"cup_radius_dp": 10.0, "blade_tip_radius_dp": 8.0, "blade_root_radius_dp": 2.5,
+                       "blade_height_dp": 2.0, "blade_count": 18, "head_particle_diameter_dp": 1.0,
+                       "head_particle_spacing_dp": 0.6, "bed_height_dp": 16.0}, D_P)
+    mu, pressure, omega = 0.4, 5000.0, tm.angular_velocity_from_rpm(3.0)
+
+    def stress_of(mid):
+        rho = np.hypot(mid[:, 0], mid[:, 1])
+        tau = np.where(rho > g.blade_root_radius, mu * pressure, 0.0)
+        theta = np.arctan2(mid[:, 1], mid[:, 0])
+        cyl = np.zeros((len(mid), 3, 3)) + pressure * np.eye(3)
+        cyl[:, 2, 1] = cyl[:, 1, 2] = -tau
+        q = cg._rotation(theta)
+        return np.einsum("nca,ncd,ndb->nab", q, cyl, q)
+
+    pts = lattice(g.cup_radius + 2 * A, g.head_disc_z + A, jitter=0.02 * A, seed=3)
+    snaps = [snapshot(pts, np.zeros_like(pts), stress_of, time=t) for t in (0.0, 1.0)]
+    top = g.head_disc_z
+    z_band = (top - 11.0 * D_P, top - 8.0 * D_P)
+    sizes = [12.0, 5.0, 2.5, 1.25]
+    ds = local_method_by_cell_size(g, omega, z_band, 0.0, snaps, sizes)
+    status = dict(zip(sizes, ds["status"].values))
+    assert status[12.0].startswith(NO_CELL_IN_BAND) and np.isnan(ds["mu_star_local"].sel(cell_size_dp=12.0))
+    assert all(status[s] == OK for s in sizes[1:])
+    error = {s: abs(float(ds["mu_star_local"].sel(cell_size_dp=s)) - mu) for s in sizes[1:]}
+    assert error[5.0] > 0.15 * mu  # the ring [0, 5 d_p] is half core
+    assert error[5.0] > error[2.5] > error[1.25] and error[1.25] < 0.03 * mu
+    assert int(ds["rings"].sel(cell_size_dp=1.25)) == 8 and float(ds["radial_cell_dp"].sel(cell_size_dp=2.5)) == 2.5
+    one_pair = ds.expand_dims(pair=[0])
+    assert converged_below(one_pair, 0.01) == 2.5 and np.isnan(converged_below(one_pair, 0.005))

@@ -364,6 +364,16 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
     assert gap == pytest.approx(float(t6["mu_star_local"][0]) - float(t6["mu_star_hss_zz"][0]), abs=1e-3)
     for n in (9, 10, 11, 12):
         assert (smoke_tree / f"results/smoke/ft4/figure{n}.png").stat().st_size > 10_000
+    # the cell-size study re-reads Table 6's run: its configured size gives Table 6's number, a
+    # size taller than the shear zone gives its reason
+    cs = xr.open_dataset(smoke_tree / "results/smoke/ft4/cell_size/cell_size.nc")
+    assert cs["cell_size_dp"].values.tolist() == cfg["ft4"]["cell_size_study_dp"]
+    configured = cfg["ft4"]["defaults"]["coarse_graining_cell_dp"]
+    local = cs["mu_star_local"].isel(pair=0)
+    if configured in cfg["ft4"]["cell_size_study_dp"]:
+        assert float(local.sel(cell_size_dp=configured)) == pytest.approx(float(t6["mu_star_local"][0]), rel=1e-9)
+    assert str(cs["status"].isel(pair=0).sel(cell_size_dp=3.0).values).startswith("no cell centre in the shear zone")
+    assert "cell size" in (smoke_tree / "results/smoke/ft4/cell_size/table.md").read_text()
 
 
 def test_contact_network_is_the_runs_and_physical(smoke_tree):

@@ -69,6 +69,12 @@ def build_parser() -> argparse.ArgumentParser:
     for opt in ("--out-nc", "--out-md", "--out-fig9", "--out-fig10", "--out-fig11", "--out-fig12"):
         p.add_argument(opt, required=True)
     p.add_argument("runs", nargs="+")
+    p = sub.add_parser("ft4-cell-size", help="the local method's coarse-graining cell-size study on Table 6's runs")
+    _add_settings(p)
+    p.add_argument("--table6", required=True, help="ft4/table6.nc (which run is each pair's)")
+    for opt in ("--out-nc", "--out-md", "--out-png"):
+        p.add_argument(opt, required=True)
+    p.add_argument("runs", nargs="+")
     p = sub.add_parser("wall-friction-table", help="Table 8 (mu* per mu_w and loading), Fig. 13 and mu_w's effect on the calibrated mu_r")
     _add_settings(p)
     p.add_argument("--paper", required=True, help="the paper's tables (data/reference/angus2020_tables.yaml)")
@@ -207,6 +213,12 @@ def main(argv: list[str] | None = None) -> int:
             write_table6(settings, [Path(r) for r in args.runs], [Path(r) for r in args.hss_runs], Path(args.out_nc),
                          Path(args.out_md), {n: Path(getattr(args, f"out_fig{n}")) for n in (9, 10, 11, 12)},
                          paper=Path(args.paper) if args.paper else None)
+        elif args.command == "ft4-cell-size":
+            from shearcal.ft4.cell_size import write_cell_size_study
+
+            settings = _settings(args, ws.ft4_cell_size_settings)
+            write_cell_size_study(Path(args.table6), [Path(r) for r in args.runs], settings["cell_size_study_dp"],
+                                  settings["tolerance_mu_star"], Path(args.out_nc), Path(args.out_md), Path(args.out_png))
         elif args.command == "wall-friction-table":
             from shearcal.wall_friction.stage import write_table8
 

@@ -94,6 +94,12 @@ def ft4_table_settings(config: dict) -> dict:
     return out
 
 
+def ft4_cell_size_settings(config: dict) -> dict:
+    """The cell-size study's job: its sizes [d_p] and the tolerance on mu* that calls a size converged."""
+    return {"cell_size_study_dp": list((config.get("ft4") or {}).get("cell_size_study_dp") or []),
+            "tolerance_mu_star": float(config["convergence"]["tolerance_mu_star"])}
+
+
 def wall_friction_settings(config: dict) -> dict:
     """The wall-friction table's job: the study (pair, mu_w, loadings, the +- on mu_w), which
     run is which (loading, mu_w), and whether the calibration's slope is read."""

@@ -5,6 +5,7 @@
 # post-processing: never a cluster job
 localrules:
     ft4_table,
+    ft4_cell_size,
     ft4,
 
 
@@ -93,7 +94,31 @@ rule ft4_table:
         "--out-fig11 {output.fig11} --out-fig12 {output.fig12} {input.runs} > {log} 2>&1"
 
 
+rule ft4_cell_size:
+    """The local method's coarse-graining cell size (paper section 5.3), on Table 6's runs' snapshots."""
+    message:
+        "FT4: the local method's cell-size study"
+    input:
+        table6=f"{RESULTS}/ft4/table6.nc",
+        runs=expand(f"{RESULTS}/ft4/{{ft4run}}/run.nc", ft4run=FT4_RUNS),
+    output:
+        nc=f"{RESULTS}/ft4/cell_size/cell_size.nc",
+        md=f"{RESULTS}/ft4/cell_size/table.md",
+        png=report(f"{RESULTS}/ft4/cell_size/figure.png", category="FT4 shear cell", caption="../report/ft4_cell_size.rst"),
+    log:
+        f"{LOGS}/ft4/cell_size.log",
+    benchmark:
+        f"{BENCH}/ft4/cell_size.tsv"
+    params:
+        settings=as_json(ft4_cell_size_settings(CFG)) if CFG.get("ft4") else "",
+    shell:
+        "python -m shearcal ft4-cell-size --settings {params.settings:q} --table6 {input.table6} "
+        "--out-nc {output.nc} --out-md {output.md} --out-png {output.png} {input.runs} > {log} 2>&1"
+
+
 rule ft4:
-    """Stage target: every FT4 run, Table 6 and Figs. 9-12 (nothing when ft4 is not configured)."""
+    """Stage target: every FT4 run, Table 6, Figs. 9-12 and the cell-size study (nothing when ft4
+    is not configured)."""
     input:
         [f"{RESULTS}/ft4/table6.nc"] if FT4_RUNS else [],
+        [f"{RESULTS}/ft4/cell_size/cell_size.nc"] if FT4_RUNS and CFG["ft4"].get("cell_size_study_dp") else [],
