@@ -106,7 +106,7 @@ def local_method(g: CellGeometry, omega: float, z_band: tuple[float, float], bas
                  cell_size: float):
     """The local method (eq 35, Fig. 11, Table 6's third column) on cells of ``cell_size`` [m]
     from the consolidated base ``base_z`` to the head disc: the coarse-grained fields, the shear
-    zone's (``z_band`` [m]) radial profiles and the bulk mu* beyond R_i. Raises ValueError when
+    zone's (``z_band`` [m]) radial profiles and the bulk mu* beyond R_i, with the grid. Raises ValueError when
     no cell centre lies in the band (cells taller than the shear zone)."""
     grid = CylindricalGrid.regular(axis=(0.0, 0.0), rho_max=g.cup_radius, z_min=base_z,
                                    z_max=g.head_disc_z, cell_size=cell_size)
@@ -114,7 +114,7 @@ def local_method(g: CellGeometry, omega: float, z_band: tuple[float, float], bas
     profiles = radial_profiles(fields, z_band, omega, g.blade_tip_radius, cup_radius=g.cup_radius)
     local = bulk_friction_local_method(fields, z_band, omega, g.blade_tip_radius, rho_min=g.blade_root_radius,
                                        rho_max=g.cup_radius)
-    return fields, profiles, local
+    return grid, fields, profiles, local
 
 
 def consolidated_base(workdir: Path) -> float:
@@ -167,7 +167,7 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
         return series, "failed", "no snapshot of the steady window"
     z_band = shear_zone(setup, run)
     cell = float(run["coarse_graining_cell_dp"]) * g.diameter
-    fields, profiles, local = local_method(g, setup.omega, z_band, consolidated_base(workdir), snapshots, cell)
+    grid, fields, profiles, local = local_method(g, setup.omega, z_band, consolidated_base(workdir), snapshots, cell)
     attrs.update(local.attrs())
     attrs.update(torque_budget(profiles, grid.rho_edges, float(np.mean(plane_torque[window])), g.cup_radius,
                                tm_plane.shear_stress_mean))

@@ -45,7 +45,7 @@ def local_method_by_cell_size(g: CellGeometry, omega: float, z_band: tuple[float
     rows = []
     for size in cell_sizes_dp:
         try:
-            fields, profiles, local = analysis.local_method(g, omega, z_band, base_z, snapshots, size * g.diameter)
+            _, fields, profiles, local = analysis.local_method(g, omega, z_band, base_z, snapshots, size * g.diameter)
         except ValueError as err:  # cells taller than the band: no centre in it
             rows.append({"status": f"{NO_CELL_IN_BAND} ({err})"})
             continue
