@@ -360,8 +360,10 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
     assert f"the paper's cell: {1 - (paper_cell['head_radius_Rc'] / paper_cell['cup_radius_Re']) ** 2:.3f}" in md
     row = next(ln for ln in md.splitlines() if ln.startswith("| 0.25 | 0.00 | 0.337 +- 0.012"))
     assert "0.344 +- 0.023" in row
-    gap = float(row.split("|")[10])
-    assert gap == pytest.approx(float(t6["mu_star_local"][0]) - float(t6["mu_star_hss_zz"][0]), abs=1e-3)
+    cols = row.split("|")
+    # like for like: local tau/P_local against HSS tau/P, local tau/sigma_zz against HSS tau/sigma_zz
+    assert float(cols[10]) == pytest.approx(float(t6["mu_star_local"][0]) - float(t6["mu_star_hss_P"][0]), abs=1e-3)
+    assert float(cols[12]) == pytest.approx(float(t6["mu_star_local_zz"][0]) - float(t6["mu_star_hss_zz"][0]), abs=1e-3)
     for n in (9, 10, 11, 12):
         assert (smoke_tree / f"results/smoke/ft4/figure{n}.png").stat().st_size > 10_000
     # the cell-size study re-reads Table 6's run: its configured size gives Table 6's number, a

@@ -11,7 +11,7 @@ import xarray as xr
 
 from shearcal import networks
 from shearcal.ft4.coarse_grain import (
-    CylindricalGrid, bulk_friction_local_method, coarse_grain, radial_profiles, velocity_theta_field,
+    CylindricalGrid, bulk_friction_local_method, coarse_grain, radial_average, radial_profiles, velocity_theta_field,
 )
 from shearcal.ft4.flow_state import FlowCriterion, classify_flow
 from shearcal.ft4.geometry import CellGeometry
@@ -169,6 +169,8 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
     cell = float(run["coarse_graining_cell_dp"]) * g.diameter
     grid, fields, profiles, local = local_method(g, setup.omega, z_band, consolidated_base(workdir), snapshots, cell)
     attrs.update(local.attrs())
+    # the local method normalised as the HSS's tau/sigma_zz (the FT4's eqs 1-2 normalisation)
+    attrs["local_method_mu_star_zz"] = radial_average(profiles["local_friction_zz"], g.blade_root_radius, g.cup_radius)
     attrs.update(torque_budget(profiles, grid.rho_edges, float(np.mean(plane_torque[window])), g.cup_radius,
                                tm_plane.shear_stress_mean))
     criterion = FlowCriterion.for_particles(g.diameter, near_depth_dp=tuple(run["flow_near_depth_dp"]),

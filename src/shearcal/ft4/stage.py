@@ -50,6 +50,7 @@ def _runs(paths: list[Path]) -> list[dict]:
             "local_weighted": val("local_torque_weighted_mu_star"),
             "blade_zone": float(a.get("blade_zone_cup_torque_fraction", math.nan)),
             "local": val("local_method_mu_star"), "local_sem": val("local_method_mu_star_sem"),
+            "local_zz": val("local_method_mu_star_zz"),
             "head_to_base": float(a.get("head_to_base_stress_ratio", math.nan)),
             "cup_load": float(a.get("cup_wall_load_fraction", math.nan)),
             "lid_load": float(a.get("lid_load_fraction", math.nan)),
@@ -95,6 +96,7 @@ def table6_dataset(ft4: dict, rows: list[dict], hss: dict | None = None) -> xr.D
             "mu_star_torque_sem": col("torque_sem", "1", "standard error of mu_star_torque (blocked)"),
             "mu_star_local": col("local", "1", "bulk friction by the local method (<tau_theta_z>/<P_local>, radial mean beyond R_i)"),
             "mu_star_local_sem": col("local_sem", "1", "standard error of mu_star_local (blocked)"),
+            "mu_star_local_zz": col("local_zz", "1", "the local method as <tau_theta_z>/<sigma_zz> (radial mean beyond R_i)"),
             "mu_star_hss_P": ("pair", np.array([(hss or {}).get((round(p[0], 6), round(p[1], 6)), (math.nan,) * 2)[0]
                                                 for p in pairs], dtype=float),
                               {"units": "1", "long_name": "HSS tau/P of the pair (calibration base numerics); NaN: not run"}),
@@ -271,9 +273,12 @@ def paper_comparison_markdown(ds: xr.Dataset, paper: list[dict]) -> str:
              "Ours: HSS on the calibration's base numerics; SC: the FT4 runs of the default cell and loading "
              "(the torque method by eq 30 as the paper reads it; the local method's radial mean beyond R_i). "
              "Paper: Angus et al. (2020) Table 6. A run that is not ok shows its state, not a number.", "",
+             "The local method is <tau_theta_z>/<P_local>, as the paper's; like for like it meets HSS tau/P "
+             "(the paper's HSS column, eq 28), and as <tau_theta_z>/<sigma_zz> HSS tau/sigma_zz.", "",
              "| mu | mu_r | paper HSS | ours HSS tau/P | ours HSS tau/sigma_zz | paper SC torque | ours SC torque | "
-             "paper SC local | ours SC local | ours local - HSS tau/sigma_zz | status |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "paper SC local | ours SC local | ours local - HSS tau/P | ours SC local tau/sigma_zz | "
+             "ours local - HSS tau/sigma_zz (both /sigma_zz) | status |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for k in range(ds.sizes["pair"]):
         mu, mu_r = float(ds["mu"][k]), float(ds["mu_r"][k])
         ref = next((e for e in paper if abs(e["mu"] - mu) < 1e-9 and abs(e["mu_r"] - mu_r) < 1e-9), None)
@@ -285,10 +290,12 @@ def paper_comparison_markdown(ds: xr.Dataset, paper: list[dict]) -> str:
             v, se = float(ds[var][k]), float(ds[var + "_sem"][k])
             return f"{v:.3f} +- {se:.3f}" if math.isfinite(v) else str(ds["status"].values[k])
 
-        gap = float(ds["mu_star_local"][k]) - float(ds["mu_star_hss_zz"][k])
+        gap_p = float(ds["mu_star_local"][k]) - float(ds["mu_star_hss_P"][k])
+        gap_zz = float(ds["mu_star_local_zz"][k]) - float(ds["mu_star_hss_zz"][k])
         lines.append(f"| {mu:.2f} | {mu_r:.2f} | {pp('hss')} | {_f(float(ds['mu_star_hss_P'][k])) or 'not run'} | "
                      f"{_f(float(ds['mu_star_hss_zz'][k])) or 'not run'} | {pp('sc_torque')} | {ours('mu_star_torque')} | "
-                     f"{pp('sc_local')} | {ours('mu_star_local')} | {_f(gap) or '-'} | {ds['status'].values[k]} |")
+                     f"{pp('sc_local')} | {ours('mu_star_local')} | {_f(gap_p) or '-'} | "
+                     f"{_f(float(ds['mu_star_local_zz'][k])) or '-'} | {_f(gap_zz) or '-'} | {ds['status'].values[k]} |")
     return "\n".join(lines) + "\n"
 
 
