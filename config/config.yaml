@@ -248,11 +248,11 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     gravity_m_s2: 9.81
     leak_fraction_bound: 0.02   # bed particles above the head disc, as a fraction of the bed
     shear_zone_dp: [0.0, 5.0]   # the local method's z band: 0-5 d_p below the blades' lower edge
-    # the local method's cells: 1.6 d_p, inside the plateau of the cell-size study (rule
-    # ft4_cell_size) in this 10 d_p cup: within 0.01 of 1 d_p at all three Table 6 pairs, where
-    # the paper's 3.2 d_p (0.064 R_e in its 50 d_p cup, 0.32 R_e here) read 0.036-0.053 low:
-    # its ring astride the blade root R_i weighs a quarter of the radial mean (2026-12-17)
-    coarse_graining_cell_dp: 1.6
+    # the local method's cells: 1.25 d_p, the coarsest size of the cell-size study (rule
+    # ft4_cell_size) in this 10 d_p cup within 0.01 of 1 d_p at all three Table 6 pairs; the
+    # paper's 3.2 d_p (0.064 R_e in its 50 d_p cup, 0.32 R_e here) read 0.038-0.053 low: its
+    # ring astride the blade root R_i weighs a quarter of the radial mean (2026-12-17)
+    coarse_graining_cell_dp: 1.25
     flow_near_depth_dp: [1.0, 4.0]
     flow_far_depth_dp: 10.0
     torque_balance_tolerance: 0.05

@@ -46,8 +46,8 @@ def local_method_by_cell_size(g: CellGeometry, omega: float, z_band: tuple[float
     for size in cell_sizes_dp:
         try:
             _, fields, profiles, local = analysis.local_method(g, omega, z_band, base_z, snapshots, size * g.diameter)
-        except ValueError as err:  # cells taller than the band: no centre in it
-            rows.append({"status": f"{NO_CELL_IN_BAND} ({err})"})
+        except ValueError:  # slabs taller than the band: no centre in it
+            rows.append({"status": f"{NO_CELL_IN_BAND} ({(z_band[1] - z_band[0]) / g.diameter:.3g} d_p tall)"})
             continue
         z = fields["z"].values
         rows.append({
