@@ -13,8 +13,8 @@ from shearcal.ft4.render import FT4_STAGES
 from shearcal.ft4.naming import FT4_RUN_SOURCES, FT4_RUN_WILDCARD, consolidations_by_name, ft4_runs_by_name, wall_friction_runs
 from shearcal.calibration.runs import run_for_name as calibration_run_for_name
 from shearcal.benchmark.engines import benchmark_cores
-from shearcal.core.scaleout import mpi_launcher_prefix, tasks_for
-from shearcal.ft4.setup import ft4_setup
+from shearcal.core.scaleout import mpi_launcher_prefix
+from shearcal.ft4.setup import ft4_job_size
 from shearcal.hss.setup import hss_job_size
 from shearcal.core.config import (RUN_NAME_WILDCARD, find_hss_run, hss_run_name, hss_runs_by_name, read_yaml, sweep_runs,
                                   recommended_settings, resolve_hss_run, study_run_names, uses_recommended)

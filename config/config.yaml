@@ -298,6 +298,9 @@ cluster:                        # job sizes on a cluster (runner.launcher: srun)
   # measured: plugin granular/paper, EPSD, 1 MPI rank, N = 4000, this project's 2-core machine
   # (docs/measured/default_engines.md; README "Cost"); 2 ranks scaled 1.801x = 0.90 efficiency
   atom_steps_per_second_per_task: 7.81e6
+  # the FT4 cell: the default shear runs on 2 ranks, quiet, 4.1e6-4.8e6 atom-steps/s (bed and
+  # head spheres; run.nc atom_steps_per_second, 2026-12-17): 2.4e6 per task at efficiency 0.9
+  ft4_atom_steps_per_second_per_task: 2.4e6
   # a launch that prints no banner this long is stopped and started again: the wheel's MPICH
   # spins in MPI_Init for ever when a dead step left /dev/shm/mpich_shm_* under its name (a
   # cluster that numbers jobs from 1 again; the test cluster avoids and cleans those, issue 15)

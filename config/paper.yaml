@@ -65,5 +65,35 @@ calibration:                    # the paper's own HSS settings (hss.defaults abo
   numerics_source: the paper's HSS settings (section 4.1; dt beyond the validated range, see hss.defaults)
   numerics_predicted_mu_star_error: 0.01
 
+# The paper's FT4 cell (section 2.2, 4.2): R_e = 25 mm, R_c = 24 mm, R_i = 3 mm with d_p = 0.5 mm,
+# 3 RPM for 7 s with the first 2 s left out (126 and 36 degrees), the 1 RPM check the same 7 s;
+# the paper's coarse-graining cells of 3.2 d_p (0.064 R_e) and its mesh study. Cluster scale:
+# `python -m shearcal sizing config/paper.yaml`.
+ft4:
+  cells:
+    paper:
+      cup_radius_dp: 50.0
+      blade_tip_radius_dp: 48.0
+      blade_root_radius_dp: 6.0
+      blade_height_dp: 4.0      # not given by the paper: the default cell's (its sensitivity: README)
+      blade_count: 18
+      head_particle_diameter_dp: 1.0
+      head_particle_spacing_dp: 0.6
+      # the paper's ~800k particles fill ~44 mm at phi ~ 0.6: a loose fill (phi ~ 0.45) of ~59 mm
+      bed_height_dp: 117.0
+  defaults:
+    cell_name: paper
+    omega_rpm: 3.0
+    rotation_deg: 126.0
+    discard_deg: 36.0
+    coarse_graining_cell_dp: 3.2
+  runs:
+    - {sliding_friction: 0.45, rolling_friction: 0.15}
+    - {sliding_friction: 0.25, rolling_friction: 0.20}
+    - {sliding_friction: 0.25, rolling_friction: 0.0}
+    - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
+    - {sliding_friction: 0.25, rolling_friction: 0.0, omega_rpm: 1.0, rotation_deg: 42.0, discard_deg: 12.0}
+  cell_size_study_dp: [7.0, 5.1, 3.9, 3.2]
+
 report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
   snapshot_files: null

@@ -407,7 +407,7 @@ properties:
   cluster:
     type: object
     additionalProperties: false
-    required: [srun_command, atom_steps_per_second_per_task, start_timeout_s, start_attempts, parallel_efficiency, atoms_per_task, min_tasks,
+    required: [srun_command, atom_steps_per_second_per_task, ft4_atom_steps_per_second_per_task, start_timeout_s, start_attempts, parallel_efficiency, atoms_per_task, min_tasks,
                max_tasks, runtime_safety_factor, runtime_min_minutes, runtime_max_minutes, setup_chunks,
                mem_mb_per_task, mem_mb_per_atom]
     description: >
@@ -431,6 +431,14 @@ properties:
           measured speed of one MPI rank [atom-steps/s] (docs/measured/default_engines.md:
           plugin, EPSD, 1 rank, N = 4000, this project's 2-core machine); runtime estimates
           divide by it
+      ft4_atom_steps_per_second_per_task:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e10
+        description: >
+          measured speed of one MPI rank in the FT4 cell [atom-steps/s, bed and head spheres]
+          (its walls, rigid head and denser contacts make it slower than HSS); FT4 runtime
+          estimates divide by it
       start_timeout_s:
         type: number
         minimum: 0

@@ -86,17 +86,41 @@ def test_slurm_profile_dry_run_lists_tasks_and_runtime(tmp_path):
 
 
 def test_sizing_per_stage_counts_shared_runs_once():
-    from shearcal.hss.sizing import sizing_markdown, sizing_rows, stage_runs
+    from shearcal.hss.sizing import ft4_stage_jobs, sizing_markdown, sizing_rows, stage_runs
 
     cfg = load_config(PAPER, overrides=SRUN)
     rows = {r["stage"]: r for r in sizing_rows(cfg)}
-    stages = stage_runs(cfg)
+    stages = {**stage_runs(cfg), **ft4_stage_jobs(cfg)}
     unique = {name for runs in stages.values() for name, _ in runs}
+    assert any(s.startswith("ft4") for s in rows)
     assert rows["total (shared runs once)"]["jobs"] == len(unique)
     assert rows["hss_runs"]["jobs"] == len(cfg["hss"]["runs"]) and rows["sweep"]["jobs"] == 30
     per_stage = sum(r["core_hours_estimated"] for s, r in rows.items() if not s.startswith("total"))
     assert rows["total (shared runs once)"]["core_hours_estimated"] <= per_stage + 1e-9
     assert "| hss_runs | 3 | 4 |" in sizing_markdown(cfg)
+
+
+def test_paper_ft4_cell_size_by_hand():
+    """The paper's cell (R_e = 50 d_p, ~1e6 spheres): spheres x steps at the FT4 rate; a
+    consolidation at its bound of steps; cheaper than the paper's ~9,400 CPU-hours per run."""
+    from shearcal.ft4.geometry import blade_positions, disc_positions
+    from shearcal.ft4.naming import ft4_runs_by_name
+    from shearcal.ft4.setup import ft4_job_size, ft4_setup
+
+    cfg = load_config(PAPER, overrides=SRUN)
+    c = cfg["cluster"]
+    run = ft4_runs_by_name(cfg)["paper-paper_plugin-epsd_mu0.25_mur0_eta0.3_muw0.1_E2.5e8_rpm3"]
+    s = ft4_setup(cfg, run)
+    assert s.shear_steps * s.timestep == pytest.approx(7.0, rel=0.01)  # 126 degrees at 3 RPM: the paper's 7 s (whole output rows)
+    spheres = s.bed_particles_estimate + len(blade_positions(s.geometry)) + len(disc_positions(s.geometry))
+    assert 8.0e5 < spheres < 1.3e6
+    shear = ft4_job_size(cfg, run, "shear")
+    assert shear.tasks == c["max_tasks"] == 64
+    rate = c["ft4_atom_steps_per_second_per_task"] * 64 * c["parallel_efficiency"]
+    assert shear.estimated_seconds == pytest.approx(spheres * s.shear_steps / rate)
+    bed = ft4_job_size(cfg, run, "consolidation")
+    assert bed.atom_steps == spheres * run["consolidate_chunk_steps"] * run["consolidate_max_chunks"]
+    assert 300 < shear.core_hours < 2000
 
 
 FAKE_LAUNCHER = """#!/bin/bash

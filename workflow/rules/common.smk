@@ -24,15 +24,14 @@ def hss_size(wildcards):
     return hss_job_size(CFG, hss_run_of(wildcards.run))
 
 
-def ft4_tasks(wildcards):
-    """MPI tasks of FT4 run {ft4run}: runner.mpi_ranks locally, else from its bed's particles."""
-    run = ft4_runs_by_name(CFG, FT4_RUN_SOURCES)[wildcards.ft4run]
-    return tasks_for(CFG, ft4_setup(CFG, run).bed_particles_estimate)
+def ft4_size(wildcards):
+    """Tasks, runtime and memory of FT4 run {ft4run}'s shear (shearcal.ft4.setup.ft4_job_size)."""
+    return ft4_job_size(CFG, ft4_runs_by_name(CFG, FT4_RUN_SOURCES)[wildcards.ft4run], "shear")
 
 
-def ft4_bed_tasks(wildcards):
-    """MPI tasks of FT4 consolidation {ft4bed}: as for its runs."""
-    return tasks_for(CFG, ft4_setup(CFG, consolidations_by_name(CFG)[wildcards.ft4bed]).bed_particles_estimate)
+def ft4_bed_size(wildcards):
+    """Tasks, runtime and memory of FT4 consolidation {ft4bed} (its bound of steps)."""
+    return ft4_job_size(CFG, consolidations_by_name(CFG)[wildcards.ft4bed], "consolidation")
 
 
 def hss_job_settings(wildcards):

@@ -25,13 +25,13 @@ rule ft4_consolidate:
     params:
         settings=lambda w: as_json(ft4_consolidation_settings(CFG, w.ft4bed)),
         lammps_log=lambda w: f"{LOGS}/ft4/consolidated/{w.ft4bed}.lammps.log",
-    threads: lambda w: ft4_bed_tasks(w)
+    threads: lambda w: ft4_bed_size(w).tasks
     resources:
         mpi=MPI_LAUNCHER,
-        tasks=lambda w: ft4_bed_tasks(w),
+        tasks=lambda w: ft4_bed_size(w).tasks,
         cpus_per_task=1,
-        mem_mb=2000,
-        runtime=60 * 24,
+        mem_mb_per_cpu=lambda w: ft4_bed_size(w).mem_mb_per_cpu,
+        runtime=lambda w: ft4_bed_size(w).runtime_minutes,
     shell:
         "exec python -m shearcal ft4-consolidate --settings {params.settings:q} --name {wildcards.ft4bed} "
         "--out {output.record} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} >> {log} 2>&1"
@@ -53,15 +53,15 @@ rule ft4_run:
     params:
         settings=lambda w: as_json(ft4_settings(CFG, w.ft4run)),
         lammps_log=lambda w: f"{LOGS}/ft4/{w.ft4run}.lammps.log",
-    # launched like an HSS run (runner.launcher); tasks from the bed's particles (cluster:);
-    # the runtime stays a fixed day until an FT4 rate is measured
-    threads: lambda w: ft4_tasks(w)
+    # launched like an HSS run (runner.launcher); tasks, runtime and memory from the cell's
+    # spheres and steps at its measured rate (cluster.ft4_atom_steps_per_second_per_task)
+    threads: lambda w: ft4_size(w).tasks
     resources:
         mpi=MPI_LAUNCHER,
-        tasks=lambda w: ft4_tasks(w),
+        tasks=lambda w: ft4_size(w).tasks,
         cpus_per_task=1,
-        mem_mb=2000,
-        runtime=60 * 24,
+        mem_mb_per_cpu=lambda w: ft4_size(w).mem_mb_per_cpu,
+        runtime=lambda w: ft4_size(w).runtime_minutes,
     shell:
         "exec python -m shearcal ft4-run --settings {params.settings:q} --run {wildcards.ft4run} "
         "--out {output.nc} --log {params.lammps_log} --launcher {resources.mpi:q} --ranks {resources.tasks} "

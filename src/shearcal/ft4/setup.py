@@ -9,9 +9,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from typing import Literal
+
 from shearcal.core.material import Material, shear_rate_for_inertial_number
+from shearcal.core.scaleout import JobSize, job_size
 from shearcal.hss.setup import material_of
-from shearcal.ft4.geometry import CellGeometry, bed_particle_estimate, cell_geometry
+from shearcal.ft4.geometry import CellGeometry, bed_particle_estimate, blade_positions, cell_geometry, disc_positions
 
 
 def omega_for_shear_rate(shear_rate: float, blade_tip_radius: float, band_height: float) -> float:
@@ -83,3 +86,18 @@ def ft4_setup(config: dict, run: dict) -> Ft4Setup:
         settle_kinetic_energy=0.5 * material.mass * n_estimate * float(run["settle_speed_m_s"]) ** 2,
         bed_particles_estimate=n_estimate, overlap_bound=0.05 * material.diameter,
     )
+
+
+def ft4_job_size(config: dict, run: dict, phase: Literal["consolidation", "shear"]) -> JobSize:
+    """Tasks, runtime and memory per CPU of an FT4 job at the cell's measured rate
+    (``cluster.ft4_atom_steps_per_second_per_task``): bed and head spheres times the shear's
+    steps, or, for a consolidation, its bound (``consolidate_max_chunks`` chunks; a bed that
+    settles sooner stops sooner)."""
+    setup = ft4_setup(config, run)
+    g = setup.geometry
+    particles = setup.bed_particles_estimate + len(blade_positions(g)) + len(disc_positions(g))
+    steps = (int(run["consolidate_chunk_steps"]) * int(run["consolidate_max_chunks"]) if phase == "consolidation"
+             else setup.shear_steps)
+    rated = {**config, "cluster": {**config["cluster"],
+                                   "atom_steps_per_second_per_task": config["cluster"]["ft4_atom_steps_per_second_per_task"]}}
+    return job_size(rated, particles, float(particles) * steps)

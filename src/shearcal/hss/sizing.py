@@ -37,10 +37,24 @@ def stage_runs(config: dict) -> dict[str, list[tuple[str, dict]]]:
             for s, runs in stages.items() if runs}
 
 
+def ft4_stage_jobs(config: dict) -> dict[str, list[tuple[str, object]]]:
+    """The FT4 jobs (Table 6's and the wall-friction study's): each shared consolidation once
+    at its bound of steps, and each run's shear (:func:`shearcal.ft4.setup.ft4_job_size`)."""
+    if not config.get("ft4"):
+        return {}
+    from shearcal.ft4.naming import FT4_RUN_SOURCES, consolidations_by_name, ft4_runs_by_name
+    from shearcal.ft4.setup import ft4_job_size
+
+    beds = [(name, ft4_job_size(config, run, "consolidation")) for name, run in consolidations_by_name(config).items()]
+    runs = [(name, ft4_job_size(config, run, "shear")) for name, run in ft4_runs_by_name(config, FT4_RUN_SOURCES).items()]
+    return {"ft4: consolidations (bound)": beds, "ft4 + wall_friction: shear runs": runs}
+
+
 def sizing_rows(config: dict) -> list[dict]:
     rows, seen = [], {}
-    for stage, runs in stage_runs(config).items():
-        sizes = [(name, hss_job_size(config, run)) for name, run in runs]
+    stages = {stage: [(name, hss_job_size(config, run)) for name, run in runs]
+              for stage, runs in stage_runs(config).items()}
+    for stage, sizes in {**stages, **ft4_stage_jobs(config)}.items():
         for name, size in sizes:
             seen.setdefault(name, size)
         rows.append(_row(stage, [s for _, s in sizes]))
@@ -67,12 +81,13 @@ def _span(values: list[int]) -> str:
 def sizing_markdown(config: dict) -> str:
     c = config["cluster"]
     lines = [
-        f"HSS jobs of profile '{config['profile']}' on a cluster (runner.launcher srun): "
-        f"{c['atom_steps_per_second_per_task']:.3g} atom-steps/s per task, parallel efficiency "
+        f"LAMMPS jobs of profile '{config['profile']}' on a cluster (runner.launcher srun): "
+        f"{c['atom_steps_per_second_per_task']:.3g} atom-steps/s per task (HSS), "
+        f"{c['ft4_atom_steps_per_second_per_task']:.3g} (FT4 cell), parallel efficiency "
         f"{c['parallel_efficiency']}, {c['atoms_per_task']} particles per task, runtime x{c['runtime_safety_factor']} "
         f"(min {c['runtime_min_minutes']}, max {c['runtime_max_minutes']} min)",
         "",
-        "| stage | HSS jobs | MPI tasks | requested runtime [min] | core-hours (estimate) | core-hours (requested) |",
+        "| stage | jobs | MPI tasks | requested runtime [min] | core-hours (estimate) | core-hours (requested) |",
         "|---|---|---|---|---|---|",
     ]
     for r in sizing_rows(config):
