@@ -24,6 +24,11 @@ LOADING = {
     "instrument": {"servo_wall": "top"},
 }
 
+# steps between the fast compaction's jam checks (the load from above past 0.3 sigma): the
+# base at its fast speed closes ~0.01 d_p of the default bed in this many steps, a tenth of the
+# column's strain at sigma, so the jam is caught before it overshoots sigma
+JAM_CHECK_EVERY = 20
+
 # time-series columns of fix ave/time in shear.in (after the step column), with units
 SERIES = [
     ("rotation", "deg", "head rotation angle"),
@@ -96,10 +101,10 @@ def ft4_values(config: dict, run: dict, workdir: Path, s: Ft4Setup, *, base_z0: 
         leak_bound=int(run["leak_fraction_bound"] * s.bed_particles_estimate),
         rotation_period=_g(2.0 * math.pi / s.omega),
         consolidate_chunk_steps=run["consolidate_chunk_steps"],
-        consolidate_fast_chunk_steps=max(10, run["consolidate_chunk_steps"] // 5),
         consolidate_max_chunks=run["consolidate_max_chunks"],
-        # the fast phase checks 5x as often, within the same budget of steps
-        consolidate_fast_max_chunks=5 * run["consolidate_max_chunks"],
+        # the fast phase: at most the slow phase's budget of steps, stopped at the jam
+        consolidate_fast_steps=run["consolidate_chunk_steps"] * run["consolidate_max_chunks"],
+        jam_check_every=JAM_CHECK_EVERY,
         stress_settle_tolerance=_g(run["stress_settle_tolerance"]),
         settle_kinetic_energy=_g(s.settle_kinetic_energy),
         # fix viscous gamma = m / tau [kg/s]: a bed particle's velocity decays over tau
