@@ -252,7 +252,7 @@ def test_table6_reads_each_pairs_run_at_the_defaults_not_a_check_of_the_same_pai
     assert all(name.endswith("_muw0.1_E2.5e8_I3e-3") for name in names), names
     settings = ft4_table_settings(config)["ft4"]
     rows = [{"name": n, "mu": r["sliding_friction"], "mu_r": r["rolling_friction"], "status": "ok", "torque": k,
-             "torque_sem": 0.0, "local": float(k), "local_sem": 0.0}
+             "torque_sem": 0.0, "local": float(k), "local_sem": 0.0, "local_zz": float(k)}
             for k, (n, r) in enumerate(sorted(ft4_runs_by_name(config).items()))]  # the 1 RPM run sorts first
     ds = table6_dataset(settings, rows)
     assert list(ds["run"].values) == names
