@@ -353,6 +353,11 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
                          / "consolidation.json").read_text())
     assert record["status"] == "ok"
     assert record["consolidated_sigma_base_Pa"] == states[0.3]["consolidated_sigma_base_Pa"]
+    # the fast compaction ends at the jam, read from above (the base's first strike on the loose
+    # fill is no jam), and hands over well before the consolidation's end
+    sigma = cfg["ft4"]["defaults"]["normal_stress_Pa"]
+    assert 0.3 * sigma < record["consolidation_jam_sigma_top_Pa"] < sigma
+    assert 0 < record["consolidation_jam_steps"] < record["consolidation_lammps_steps"]
     md = (smoke_tree / "results/smoke/ft4/table6.md").read_text()
     assert "rigid_rotation" in md
     # the paper's Table 6 beside ours: its (0.25, 0) local value and our local - HSS gap

@@ -212,12 +212,18 @@ def _write_failed(config: dict, run: dict, name: str, out_nc: Path, reason: str,
 
 
 def _consolidation_attrs(stages: list[str]) -> dict:
-    """The stresses the consolidation ended at (its SHEARCAL_STAGE line), for the at-rest check."""
+    """The stresses the consolidation ended at (its SHEARCAL_STAGE lines), for the at-rest check,
+    and where its fast compaction found the jam (steps, and the load from above then)."""
+    out = {}
     for line in stages:
+        jam = re.search(r"jammed after (\S+) steps: sigma_top = (\S+) Pa, sigma_base = (\S+) Pa", line)
+        if jam:
+            out |= {"consolidation_jam_steps": int(float(jam[1])), "consolidation_jam_sigma_top_Pa": float(jam[2]),
+                    "consolidation_jam_sigma_base_Pa": float(jam[3])}
         m = re.search(r"consolidated sigma_base = (\S+) sigma_head = (\S+) z_base = (\S+)", line)
         if m:
             top = re.search(r"sigma_top = (\S+)", line)
-            return {"consolidated_sigma_base_Pa": float(m[1]), "consolidated_sigma_head_Pa": float(m[2]),
+            out |= {"consolidated_sigma_base_Pa": float(m[1]), "consolidated_sigma_head_Pa": float(m[2]),
                     "consolidated_base_height_m": float(m[3]),
                     **({"consolidated_sigma_top_Pa": float(top[1])} if top else {})}
-    return {}
+    return out
