@@ -263,6 +263,9 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
     - {sliding_friction: 0.25, rolling_friction: 0.0, inertial_number: 1.0e-3}   # the 3 vs 1 RPM check (Omega / 3)
     - {sliding_friction: 0.25, rolling_friction: 0.0, tag: blade6, cell_overrides: {blade_height_dp: 6.0}}   # blade height
+    # a cheaper model of the same measurement: the 34 d_p fill (~21 d_p under the blades, half
+    # the spheres) holds the bed at mu* ~ 0.31 (it turned with the head at mu* ~ 0.46)
+    - {sliding_friction: 0.25, rolling_friction: 0.0, tag: bed34, cell_overrides: {bed_height_dp: 34.0}}
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
   # the local method's cell size (rule ft4_cell_size): the paper's four and finer ones, for
   # a cup of 10 d_p where the paper's 3.2 d_p is 0.32 R_e, not its 0.064 R_e

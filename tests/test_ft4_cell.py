@@ -262,6 +262,31 @@ def test_table6_reads_each_pairs_run_at_the_defaults_not_a_check_of_the_same_pai
         table_run_names(load_config(overrides={"ft4": {"table_pairs": [[0.35, 0.1]]}}))
 
 
+def test_the_cell_as_a_model_compares_each_table_run_with_its_other_cells():
+    """Table 6's (0.25, 0) run beside the runs of the same pair, loading, speed and mu_w in
+    another cell (the thin bed, the taller blades), never beside a check at another speed."""
+    from shearcal.ft4.stage import models_markdown
+    from shearcal.workflow_support import ft4_table_settings
+
+    config = load_config()
+    settings = ft4_table_settings(config)["ft4"]
+    rows = []
+    for k, (n, r) in enumerate(sorted(ft4_runs_by_name(config).items())):
+        rows.append({"name": n, "run": r, "mu": r["sliding_friction"], "mu_r": r["rolling_friction"], "loading": r["loading"],
+                     "muw": r["wall_friction"], "cell": r["cell_name"], "status": "ok", "torque": 1.0 + k,
+                     "local": 0.3 + 0.01 * k, "local_sem": 0.005, "cpu_h": 0.05, "bed_cpu_h": 0.1, "rate": 4e6,
+                     "spheres": 16000.0})
+    md = models_markdown(settings, rows)
+    lines = [ln for ln in md.splitlines() if ln.startswith("| (0.25, 0.00)")]
+    variants = [n for n, r in ft4_runs_by_name(config).items() if r.get("cell_overrides") and r["loading"] == "paper"]
+    assert len(lines) == 1 + len(variants) >= 2
+    assert lines[0].split("|")[2].strip() == "small" and "blade_height_dp 6" in md and "bed_height_dp 34" in md
+    assert "I1e-3" not in md and "(0.45, 0.15)" not in md  # no variant of those pairs
+    ref = next(r for r in rows if r["name"] == "small-paper_plugin-epsd_mu0.25_mur0_eta0.3_muw0.1_E2.5e8_I3e-3")
+    thin = next(r for r in rows if r["run"].get("tag") == "bed34")
+    assert f"| {thin['local'] - ref['local']:.3f} |" in next(ln for ln in lines if "bed_height_dp 34" in ln)
+
+
 def test_a_run_never_shears_a_bed_of_other_settings(tmp_path):
     """A work directory holding the consolidated restart of other settings (the cell changed
     since) loses it before the run starts; the same settings keep theirs (a resumed run)."""

@@ -59,6 +59,7 @@ def _runs(paths: list[Path]) -> list[dict]:
             "cpu_h": float(a.get("cpu_time_s", math.nan)) / 3600.0,
             "bed_cpu_h": float(a.get("consolidation_cpu_time_s", math.nan)) / 3600.0, "bed": a.get("consolidation", ""), "wall_s": float(a.get("wall_time_s", math.nan)),
             "rate": float(a.get("atom_steps_per_second", math.nan)),
+            "spheres": (float(a["atom_steps"]) / float(a["lammps_steps"]) if a.get("lammps_steps") else math.nan),
         })
     return rows
 
@@ -158,6 +159,45 @@ def table6_markdown(rows: list[dict], hss: dict, paper_gap_share: float | None =
                      f"{_f(r['torque_plane'])} | {_f(r['torque_weighted'])} | {_f(r['zone_torque'])} | "
                      f"{_f(r['local_weighted'])} | {_f(r['local'])} | {_f(h[1])} |")
     return "\n".join(lines) + "\n"
+
+
+def _model_label(r: dict) -> str:
+    over = r["run"].get("cell_overrides") or {}
+    return r["cell"] + (" (" + ", ".join(f"{k} {v:g}" for k, v in sorted(over.items())) + ")" if over else "")
+
+
+def models_markdown(ft4: dict, rows: list[dict]) -> str:
+    """The cell as a model of the measurement (the FT4 half of the speed/accuracy trade): each
+    Table 6 run beside the runs of its pair, loading, speed and mu_w in another cell (another
+    cell name or ``cell_overrides``), with cost and both methods' mu* against it. Empty when no
+    pair has such a variant."""
+    by_name = {r["name"]: r for r in rows}
+    same = ("mu", "mu_r", "loading", "muw")
+    lines = []
+    for _, _, name in ft4["table_runs"]:
+        ref = by_name.get(name)
+        if ref is None:
+            continue
+        rate = {k: ref["run"].get(k) for k in ("inertial_number", "omega_rpm")}
+        variants = [r for r in rows if r is not ref and all(r[k] == ref[k] for k in same)
+                    and {k: r["run"].get(k) for k in rate} == rate
+                    and (r["cell"], r["run"]["cell"]) != (ref["cell"], ref["run"]["cell"])]
+        if not variants:
+            continue
+        if not lines:
+            lines = ["## The cell as a model: cost against mu*", "",
+                     "Each Table 6 run (first row) beside the runs of its pair, loading, speed and mu_w in another "
+                     "cell; d: against the first row. Cost: the run's shear and its bed's consolidation (a bed "
+                     "is shared by the runs that name it). Spheres: bed and head, from the run's atom-steps.", "",
+                     "| (mu, mu_r) | model | spheres | shear + bed CPU [h] | atom-steps/s | torque mu* (eq 30) | d | "
+                     "local mu* | SE | d | status |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in [ref, *variants]:
+            d_t, d_l = r["torque"] - ref["torque"], r["local"] - ref["local"]
+            lines.append(f"| ({r['mu']:.2f}, {r['mu_r']:.2f}) | {_model_label(r)} | {r['spheres']:.0f} | "
+                         f"{_f(r['cpu_h'] + r['bed_cpu_h'], 3)} | {r['rate']:.3g} | {_f(r['torque'])} | "
+                         f"{'' if r is ref else _f(d_t)} | {_f(r['local'])} | {_f(r['local_sem'])} | "
+                         f"{'' if r is ref else _f(d_l)} | {r['status']} |")
+    return "\n".join(lines) + ("\n" if lines else "")
 
 
 def _label(r: dict) -> str:
@@ -315,6 +355,9 @@ def write_table6(settings: dict, runs: list[Path], hss_runs: list[Path], out_nc:
         ref = tables["table6_bulk_friction"]
         head, rest = md.split("\n\n", 1)
         md = head + "\n\n" + paper_comparison_markdown(ds, ref) + "\n## Every run of the stage\n\n" + rest
+    models = models_markdown(settings["ft4"], rows)
+    if models:
+        md += "\n" + models
     atomic.write_text(out_md, md)
     exp = settings.get("mu_star_exp")
     figure9(rows, figures[9])
