@@ -34,6 +34,14 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
     while not restart.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
     assert restart.exists(), "no restart file was written"
+    # Kill only once LAMMPS is past the restart's write: a series row after it (fix print writes
+    # its row before the step's restart). Killed mid-write (seen on a loaded machine), the run
+    # rightly sets the empty restart aside first, which is test_restart_fallback's case, not this one.
+    series = out.parent / "work" / "series.txt"
+    rows_at_restart = series.stat().st_size
+    while series.stat().st_size == rows_at_restart and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.01)
+    assert series.stat().st_size > rows_at_restart and restart.stat().st_size > 0
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not out.exists()  # killed before the end: no run.nc, no half-written file
