@@ -287,6 +287,20 @@ def test_the_cell_as_a_model_compares_each_table_run_with_its_other_cells():
     assert f"| {thin['local'] - ref['local']:.3f} |" in next(ln for ln in lines if "bed_height_dp 34" in ln)
 
 
+def test_every_default_run_has_its_own_legend_entry():
+    """Figs. 9-12 name each run by pair, loading, speed and tag: the 3 and 1 RPM runs of
+    (0.25, 0) differ only in speed, and must not share a legend entry."""
+    from shearcal.ft4.stage import _label
+
+    runs = ft4_runs_by_name(load_config())
+    rows = [{"run": r, "mu": r["sliding_friction"], "mu_r": r["rolling_friction"], "loading": r["loading"]}
+            for r in runs.values()
+            if r.get("wall_friction") == 0.1 and not r.get("cell_overrides")]
+    labels = [_label(r) for r in rows]
+    assert len(rows) >= 4 and len(set(labels)) == len(labels), labels
+    assert any("I 0.001" in lab for lab in labels) and any("I 0.003" in lab for lab in labels)
+
+
 def test_a_run_never_shears_a_bed_of_other_settings(tmp_path):
     """A work directory holding the consolidated restart of other settings (the cell changed
     since) loses it before the run starts; the same settings keep theirs (a resumed run)."""

@@ -50,6 +50,37 @@ def test_force_pdf_given_edges_leaves_out_zero_and_out_of_range():
     assert pdf.integral() == pytest.approx(1.0)
 
 
+def test_config_force_bins_have_no_spike_at_the_smallest_force():
+    """An exponential P(f) = exp(-f) tends to 1 as f -> 0. On bins whose lowest edge is the
+    smallest sample, that bin holds >= 1 contact by construction, in a width of ~1/n: its density
+    reads ~1/(n w) >> 1 (the spike the cell's Fig. 9 showed). On the config's fixed range every
+    low bin reads exp(-f) within its counting noise, and the cell's shear zone uses those bins."""
+    from types import SimpleNamespace
+
+    from shearcal.core.config import load_config
+    from shearcal.ft4.analysis import network_dataset
+
+    spec = load_config()["networks"]
+    rng = np.random.default_rng(3)
+    f = rng.exponential(1.0, 20000)
+    lowest = nw.force_pdf(f, bins=30)
+    assert lowest.density[0] > 3 * np.exp(-lowest.centres[0])  # the spike a data-set lower edge makes
+    pdf = nw.force_pdf(f, bins=nw.force_bin_edges(spec))
+    assert pdf.edges[0] == spec["force_range"][0] and len(pdf.density) == spec["force_bins"]
+    low = pdf.centres < 0.1
+    expected = np.exp(-pdf.centres[low]) * pdf.count * pdf.widths[low]  # contacts per bin
+    # 5 sigma of Poisson noise per bin (+1 for the emptiest)
+    assert np.all(np.abs(pdf.density[low] * pdf.count * pdf.widths[low] - expected) < 5 * np.sqrt(expected) + 1)
+    # the cell: every contact inside its shear zone, the same bins
+    centres = np.column_stack([rng.uniform(-1, 1, (f.size, 2)), rng.uniform(0, 1, f.size)])
+    snap = SimpleNamespace(contact_centre_i=centres, contact_centre_j=centres + rng.normal(0, 0.01, (f.size, 3)),
+                           contact_force=f[:, None] * np.array([[0.0, 0.0, 1.0]]))
+    ds, attrs = network_dataset([snap], (-1.0, 2.0), (0.0, 2.0), spec)
+    assert np.allclose(ds["force_bin"].values, pdf.centres) and np.allclose(ds["force_pdf"].values, pdf.density, atol=1e-9)
+    assert attrs["force_pdf_fraction_in_range"] == pytest.approx(pdf.count / f.size)
+    assert ds.sizes["angle_bin"] == spec["angle_bins"]
+
+
 def test_angle_pdf_integrates_to_one_and_is_centrosymmetric():
     rng = np.random.default_rng(2)
     b = sample_second_order(np.array([[0, 0, 0.5], [0, 0, 0], [0.5, 0, 0]]), 5000, rng)

@@ -55,6 +55,15 @@ def network_split(force_magnitudes) -> np.ndarray:
     return f > f.mean()
 
 
+def force_bin_edges(spec: dict) -> np.ndarray:
+    """The logarithmic |F|/<F> bin edges of the ``networks`` config section (force_range,
+    force_bins): one fixed range for every run, HSS and cell alike. A range taken from the data
+    would put the lowest edge on the smallest force, so that bin always holds >= 1 contact
+    in a width of ~1e-6: a spike of 1/(n w) that is the edge's choice, not the network's."""
+    lo, hi = (float(v) for v in spec["force_range"])
+    return np.geomspace(lo, hi, int(spec["force_bins"]) + 1)
+
+
 def force_pdf(force_magnitudes, bins: int | np.ndarray = DEFAULT_FORCE_BINS, f_min: float | None = None,
               f_max: float | None = None) -> Pdf:
     """PDF of f = |F| / <F> on logarithmically spaced bins (the paper's Fig. 9).

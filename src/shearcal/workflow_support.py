@@ -75,8 +75,10 @@ def calibration_settings_of(config: dict) -> dict:
 
 
 def ft4_settings(config: dict, name: str) -> dict:
-    """What an FT4 run computes from: its run (cell resolved), the material, the contact law."""
-    return {**_common(config), "run": ft4_runs_by_name(config, FT4_RUN_SOURCES)[name]}
+    """What an FT4 run computes from: its run (cell resolved), the material, the contact law, and
+    the force-network bins it reports its shear zone's PDFs on (the HSS networks')."""
+    return {**_common(config), "run": ft4_runs_by_name(config, FT4_RUN_SOURCES)[name],
+            "networks": network_analysis_settings(config)["networks"]}
 
 
 def ft4_table_settings(config: dict) -> dict:

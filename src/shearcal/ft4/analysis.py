@@ -46,8 +46,10 @@ def _cylindrical(vectors: np.ndarray, points: np.ndarray) -> np.ndarray:
     return np.column_stack([c * vectors[:, 0] + s * vectors[:, 1], -s * vectors[:, 0] + c * vectors[:, 1], vectors[:, 2]])
 
 
-def network_dataset(snapshots, z_band: tuple[float, float], rho_range: tuple[float, float]) -> tuple[xr.Dataset, dict]:
-    """Contact-force PDF and branch-vector PDFs (three planes, strong/weak) in the shear zone."""
+def network_dataset(snapshots, z_band: tuple[float, float], rho_range: tuple[float, float],
+                    spec: dict) -> tuple[xr.Dataset, dict]:
+    """Contact-force PDF and branch-vector PDFs (three planes, strong/weak) in the shear zone, on
+    the bins of ``spec`` (the ``networks`` config section, the HSS networks' bins)."""
     branch, force = [], []
     for s in snapshots:
         mid = 0.5 * (s.contact_centre_i + s.contact_centre_j)
@@ -59,12 +61,12 @@ def network_dataset(snapshots, z_band: tuple[float, float], rho_range: tuple[flo
     ds = xr.Dataset()
     if len(f) < 10:
         return ds, {"network_contacts": len(f)}
-    pdf = networks.force_pdf(f)
+    pdf = networks.force_pdf(f, bins=networks.force_bin_edges(spec))
     ds["force_pdf"] = ("force_bin", pdf.density, {"units": "1", "long_name": "PDF of |F|/<F> in the shear zone"})
     ds = ds.assign_coords(force_bin=("force_bin", pdf.centres, {"units": "1", "long_name": "|F|/<F> (geometric bin centre)"}))
     ds["force_bin_width"] = ("force_bin", pdf.widths, {"units": "1", "long_name": "width of the |F|/<F> bin"})
     for plane, axes in NETWORK_PLANES.items():
-        pdfs = networks.strong_weak_angle_pdfs(b, f, axes)
+        pdfs = networks.strong_weak_angle_pdfs(b, f, axes, bins=int(spec["angle_bins"]))
         for part, p in pdfs.items():
             ds[f"branch_pdf_{plane}_{part}"] = (
                 "angle_bin", p.density,
@@ -72,7 +74,7 @@ def network_dataset(snapshots, z_band: tuple[float, float], rho_range: tuple[flo
             )
         ds = ds.assign_coords(angle_bin=("angle_bin", pdfs["all"].centres, {"units": "rad", "long_name": "branch-vector angle"}))
     fabric = networks.fabric_anisotropy(b, plane=(1, 2))
-    return ds, {"network_contacts": len(f), "fabric_anisotropy": fabric.anisotropy,
+    return ds, {"network_contacts": len(f), "force_pdf_fraction_in_range": pdf.count / len(f), "fabric_anisotropy": fabric.anisotropy,
                 "fabric_major_angle_theta_z_deg": math.degrees(fabric.major_angle)}
 
 
@@ -178,7 +180,7 @@ def analyse_run(config: dict, run: dict, setup: Ft4Setup, series: xr.Dataset, wo
                                             rho_min=g.blade_root_radius, rho_max=g.blade_tip_radius)
     flow = classify_flow(velocity_theta_field(fields), setup.omega, g.blade_bottom, criterion)
     attrs.update(flow.attrs())
-    nets, net_attrs = network_dataset(snapshots, z_band, (g.blade_root_radius, g.cup_radius))
+    nets, net_attrs = network_dataset(snapshots, z_band, (g.blade_root_radius, g.cup_radius), config["networks"])
     attrs.update(net_attrs)
     attrs.update({"shear_zone_z_lo_m": z_band[0], "shear_zone_z_hi_m": z_band[1], "snapshots": len(snapshots),
                   "coarse_graining_cell_m": cell, "blade_bottom_m": g.blade_bottom})

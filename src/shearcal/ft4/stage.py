@@ -201,8 +201,11 @@ def models_markdown(ft4: dict, rows: list[dict]) -> str:
 
 
 def _label(r: dict) -> str:
-    tag = r["run"].get("tag")
-    return f"({r['mu']:.2f}, {r['mu_r']:.2f}) {r['loading']}" + (f" {tag}" if tag else "")
+    """A run's legend entry: pair, loading, head speed (the 3 and 1 RPM runs of a pair differ only
+    there) and tag."""
+    run, tag = r["run"], r["run"].get("tag")
+    speed = f"{run['omega_rpm']:g} RPM" if run.get("omega_rpm") is not None else f"I {run['inertial_number']:g}"
+    return f"({r['mu']:.2f}, {r['mu_r']:.2f}) {r['loading']} {speed}" + (f" {tag}" if tag else "")
 
 
 def _ok(rows):

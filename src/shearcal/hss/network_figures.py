@@ -50,7 +50,7 @@ def contact_set(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, float, int]:
 def analyse_run(ds: xr.Dataset, spec: dict) -> dict:
     """PDFs and fabric of one run's contacts (``spec``: the ``networks`` config section)."""
     b, f, mismatch, dropped = contact_set(ds)
-    edges = np.geomspace(spec["force_range"][0], spec["force_range"][1], spec["force_bins"] + 1)
+    edges = nw.force_bin_edges(spec)
     strong = nw.network_split(f)
     out = {"force_pdf": nw.force_pdf(f, bins=edges),
            "angle_pdfs": nw.strong_weak_angle_pdfs(b, f, plane=XZ, bins=spec["angle_bins"]),
@@ -74,7 +74,7 @@ def network_summary(contacts: list[Path], spec: dict) -> xr.Dataset:
         rows.append(row)
     fbins = spec["force_bins"]
     abins = spec["angle_bins"]
-    fedges = np.geomspace(spec["force_range"][0], spec["force_range"][1], fbins + 1)
+    fedges = nw.force_bin_edges(spec)
     aedges = np.linspace(-math.pi, math.pi, abins + 1)
     n = len(names)
     force_density = np.full((n, fbins), np.nan)
