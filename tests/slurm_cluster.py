@@ -22,7 +22,8 @@ the dead one's segment and spun in MPI_Init for ever (measured: jobs 1 and 2, wh
 two moved aside all three started; with ``2.0``'s put back, job 2 hung again). So the cluster
 starts its job ids past every leftover segment in /dev/shm (:func:`first_free_job_id`), and its
 ``Epilog`` removes each job's segments when the job has ended (:func:`remove_job_segments`), as a
-site's epilog cleans /dev/shm.
+site's epilog cleans /dev/shm. It first kills the job's processes that outlived it
+(:func:`kill_job_processes`: with proctrack/linuxproc, an orphan of the job escapes slurmd).
 """
 
 from __future__ import annotations
@@ -103,6 +104,47 @@ def remove_job_segments(job_id: int, shm_dir: Path = SHM_DIR, steps: int = STEP_
     for p in removed:
         p.unlink(missing_ok=True)
     return removed
+
+
+def _ancestors(pid: int, proc: Path) -> set[int]:
+    out = set()
+    while pid > 1 and pid not in out:
+        out.add(pid)
+        try:
+            stat = (proc / str(pid) / "stat").read_text()
+        except OSError:
+            break
+        pid = int(stat.rsplit(")", 1)[1].split()[1])  # the field after the state: ppid
+    return out
+
+
+def job_processes(job_id: int, proc: Path = Path("/proc")) -> dict[int, str]:
+    """Live processes started by SLURM job ``job_id`` (``SLURM_JOB_ID=<id>`` in their environment),
+    with their command lines; the caller and its ancestors (the Epilog has that variable too) left out.
+
+    proctrack/linuxproc follows parent ids, so a job's process whose parent died is reparented to
+    init and outlives the job: measured, the ``snakemake --executor slurm-jobstep`` of a scancelled
+    job was alive 20 minutes later."""
+    mine, tag = _ancestors(os.getpid(), proc), f"SLURM_JOB_ID={job_id}".encode()
+    found = {}
+    for entry in proc.iterdir():
+        if not entry.name.isdigit() or int(entry.name) in mine:
+            continue
+        try:
+            if tag in (entry / "environ").read_bytes().split(b"\0"):
+                found[int(entry.name)] = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:  # gone, or not ours to read
+            continue
+    return found
+
+
+def kill_job_processes(job_id: int) -> dict[int, str]:
+    """SIGKILL what :func:`job_processes` finds (the Epilog: the job has ended, nothing of it may run)."""
+    found = job_processes(job_id)
+    for pid in found:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+    return found
 
 
 def _free_port() -> int:
@@ -269,7 +311,8 @@ class Cluster:
         self.first_job_id = first_free_job_id()
         # exit 0 whatever happens: a failing epilog drains the node
         self.epilog.write_text(f"""#!/bin/sh
-# the ended job's MPICH segments (tests/slurm_cluster.py: remove_job_segments)
+# the ended job's leftover processes and MPICH segments (tests/slurm_cluster.py: kill_job_processes,
+# remove_job_segments)
 "{sys.executable}" "{Path(__file__).resolve()}" epilog "$SLURM_JOB_ID" >>"{self.log('epilog')}" 2>&1
 exit 0
 """)
@@ -322,5 +365,7 @@ PartitionName={self.partition} Nodes={self.node} Default=YES MaxTime=INFINITE St
 
 
 if __name__ == "__main__" and len(sys.argv) == 3 and sys.argv[1] == "epilog":
+    for pid, cmd in kill_job_processes(int(sys.argv[2])).items():
+        print(f"job {sys.argv[2]}: killed leftover process {pid}: {cmd[:200]}")
     for gone in remove_job_segments(int(sys.argv[2])):
         print(f"job {sys.argv[2]}: removed {gone}")

@@ -33,7 +33,7 @@ import yaml
 
 from conftest import REPO
 from shearcal.core.config import hss_run_name, load_config, resolve_hss_run
-from slurm_cluster import Cluster, ClusterError, mpich_segments, missing_daemons, step_world_ids
+from slurm_cluster import Cluster, ClusterError, job_processes, mpich_segments, missing_daemons, step_world_ids
 
 pytestmark = [pytest.mark.lammps, pytest.mark.slurm]
 
@@ -216,6 +216,12 @@ def test_cancelled_job_is_reported_and_resumes(cluster, slurm_run, tmp_path_fact
             and time.monotonic() < deadline:
         time.sleep(0.5)
     assert not left, f"segments of the cancelled job {running[0]} left: {left}\n{cluster.daemon_logs()}"
+    # nor any process of it (its jobstep Snakemake, reparented to init, outlived it before the
+    # Epilog killed the job's leftovers)
+    deadline = time.monotonic() + 30
+    while (alive := job_processes(int(running[0]))) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert not alive, f"processes of the cancelled job {running[0]} alive: {alive}\n{cluster.daemon_logs()}"
     # Snakemake names the failed job and its SLURM log
     assert "Error in rule hss" in text, text[-3000:]
     logs = re.findall(r"(\S*slurm_logs\S*\.log)", text)

@@ -4,7 +4,14 @@ MPI_Init, so the cluster's job ids start past every leftover and its Epilog remo
 
 from __future__ import annotations
 
-from slurm_cluster import first_free_job_id, mpich_segments, mpich_world_id, remove_job_segments
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from slurm_cluster import (first_free_job_id, job_processes, kill_job_processes, mpich_segments, mpich_world_id,
+                           remove_job_segments)
 
 
 def _plant(shm, *names):
@@ -38,3 +45,42 @@ def test_epilog_removes_only_the_jobs_own_segments(tmp_path):
     _plant(tmp_path, *mine, *others)
     assert sorted(p.name for p in remove_job_segments(7, tmp_path)) == sorted(mine)
     assert sorted(p.name for paths in mpich_segments(tmp_path).values() for p in paths) == sorted(others)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return not open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return False
+
+
+def test_epilog_kills_the_jobs_orphans_and_nothing_else():
+    """A job's process whose parent died (reparented to init, as the scancelled job's
+    ``snakemake --executor slurm-jobstep`` was) is found by its SLURM_JOB_ID and killed; a
+    process of another job is not, nor the Epilog itself (a shell running Python, whose
+    environments name the job too)."""
+    job, other = 900000 + os.getpid() % 9999, 800000 + os.getpid() % 9999
+    env = {**os.environ, "SLURM_JOB_ID": str(job)}
+    # the shell starts a sleep in the background and exits: the sleep's parent is gone
+    shell = subprocess.run(["sh", "-c", "sleep 120 >/dev/null 2>&1 & echo $!"], env=env, capture_output=True,
+                           text=True, check=True)
+    orphan = int(shell.stdout.strip())
+    bystander = subprocess.Popen(["sleep", "120"], env={**os.environ, "SLURM_JOB_ID": str(other)})
+    try:
+        assert orphan in job_processes(job) and "sleep 120" in job_processes(job)[orphan]
+        epilog = subprocess.run(
+            ["sh", "-c", f'echo $$; "{sys.executable}" -c "import os, slurm_cluster as c; '
+                         f'print(os.getpid()); print(*c.kill_job_processes({job}))"'],
+            env={**env, "PYTHONPATH": str(Path(__file__).parent)}, capture_output=True, text=True, check=True)
+        _, _, killed = epilog.stdout.splitlines()  # the shell's pid, Python's, the killed
+        assert [int(k) for k in killed.split()] == [orphan], epilog.stdout
+        deadline = time.monotonic() + 10
+        while _alive(orphan) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _alive(orphan) and job_processes(job) == {}
+        assert bystander.poll() is None and bystander.pid in job_processes(other)
+    finally:
+        bystander.kill()
+        bystander.wait()
+        if _alive(orphan):
+            os.kill(orphan, 9)
