@@ -267,6 +267,9 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     # the spheres) holds the bed at mu* ~ 0.31 (it turned with the head at mu* ~ 0.46)
     - {sliding_friction: 0.25, rolling_friction: 0.0, tag: bed34, cell_overrides: {bed_height_dp: 34.0}}
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
+  # a second fill of each pair: one run's local mu* moved 0.027 between two fills at (0.45, 0.15)
+  # (SE 0.007 each; 2026-12-20), so Table 6 is a mean over two beds (+3 beds and runs, ~19 min)
+  table_extra_seeds: [4343]
   # the local method's cell size (rule ft4_cell_size): the paper's four and finer ones, for
   # a cup of 10 d_p where the paper's 3.2 d_p is 0.32 R_e, not its 0.064 R_e
   cell_size_study_dp: [7.0, 5.1, 3.9, 3.2, 2.5, 2.0, 1.6, 1.25, 1.0]

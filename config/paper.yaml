@@ -94,6 +94,9 @@ ft4:
     - {sliding_friction: 0.25, rolling_friction: 0.0, loading: instrument}
     - {sliding_friction: 0.25, rolling_friction: 0.0, omega_rpm: 1.0, rotation_deg: 42.0, discard_deg: 12.0}
   cell_size_study_dp: [7.0, 5.1, 3.9, 3.2]
+  # one fill per pair, as the paper: a bed of ~800k spheres averages over 25x the small cell's
+  # shear zone, and each extra fill would cost ~900 core-hours
+  table_extra_seeds: []
 
 report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
   snapshot_files: null

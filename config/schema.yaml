@@ -329,6 +329,14 @@ properties:
         default: []
         description: "(mu, mu_r) pairs of Table 6, each read from its run at every ft4 default (which ft4.runs must list)"
         items: {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 2, maxItems: 2}
+      table_extra_seeds:
+        type: array
+        default: []
+        description: >
+          fill seeds beyond ft4.defaults.seed: each adds a run of every Table 6 pair on a bed of
+          its own (tag seed<seed>); a row is then the mean over its fills, its SE from their scatter
+        items: {type: integer, minimum: 0}
+        uniqueItems: true
       cell_size_study_dp:
         type: array
         default: []

@@ -64,7 +64,10 @@ def test_run_names_spell_the_physics_and_parse_back(smoke):
         for key in ("cell_name", "loading", "sliding_friction", "rolling_friction", "wall_friction", "inertial_number"):
             assert back[key] == pytest.approx(run[key]) if isinstance(run[key], float) else back[key] == run[key]
     names = sorted(ft4_runs_by_name(smoke))
-    assert len(names) == len(set(names)) == 2 and any("muw0.3" in n for n in names)
+    # the two ft4.runs, and Table 6's pair on each extra fill (tag seed<seed>, which parses back)
+    extra = len(smoke["ft4"]["table_extra_seeds"]) * len(smoke["ft4"]["table_pairs"])
+    assert len(names) == len(set(names)) == 2 + extra and any("muw0.3" in n for n in names)
+    assert sum(parse_ft4_run_name(n)["tag"].startswith("seed") for n in names) == extra
 
 
 def _material(config):
@@ -153,7 +156,7 @@ print "RESULT zgap $(z[2]-z[1]:%.12g)"
 def tiny_cell(tmp_path_factory):
     """The smoke cell in the instrument's loading (head and lid hold sigma), mu_w = 0.3, tight settling."""
     config = load_config(SMOKE, overrides={"ft4": {"defaults": {"loading": "instrument", "stress_settle_tolerance": 0.005},
-                                                   "runs": [{"wall_friction": 0.3}]}})
+                                                   "runs": [{"wall_friction": 0.3}], "table_extra_seeds": []}})
     name, = ft4_runs_by_name(config)
     out = tmp_path_factory.mktemp("ft4") / name / "run.nc"
     out.parent.mkdir(parents=True)
@@ -214,7 +217,7 @@ def test_a_cell_that_never_consolidates_is_recorded_as_failed(tmp_path):
     """A consolidation budget too short for the bed to jam: LAMMPS stops with the reason, and
     run.nc records status failed with it and no mu* (never a number from a half-made bed)."""
     config = load_config(SMOKE, overrides={"ft4": {"defaults": {"consolidate_max_chunks": 1},
-                                                   "runs": [{"wall_friction": 0.3}]}})
+                                                   "runs": [{"wall_friction": 0.3}], "table_extra_seeds": []}})
     name, = ft4_runs_by_name(config)
     out = tmp_path / name / "run.nc"
     out.parent.mkdir(parents=True)
@@ -256,10 +259,54 @@ def test_table6_reads_each_pairs_run_at_the_defaults_not_a_check_of_the_same_pai
             for k, (n, r) in enumerate(sorted(ft4_runs_by_name(config).items()))]  # the 1 RPM run sorts first
     ds = table6_dataset(settings, rows)
     assert list(ds["run"].values) == names
-    assert ds["mu_star_local"].values.tolist() == [next(r["local"] for r in rows if r["name"] == n) for n in names]
+    # each row: the mean of its run and its replicas on the other fills (ft4.table_extra_seeds)
+    local = {r["name"]: r["local"] for r in rows}
+    replicas = settings["table_replicas"]
+    assert all(len(replicas[n]) == len(config["ft4"]["table_extra_seeds"]) >= 1 for n in names)
+    assert ds["mu_star_local"].values.tolist() == pytest.approx(
+        [np.mean([local[n]] + [local[m] for m in replicas[n]]) for n in names])
+    assert ds["fills"].values.tolist() == [1 + len(replicas[n]) for n in names]
     # a pair with no run at the defaults is refused before anything runs
     with pytest.raises(ConfigError, match="no configured FT4 run of the pair"):
         table_run_names(load_config(overrides={"ft4": {"table_pairs": [[0.35, 0.1]]}}))
+
+
+def test_a_table6_row_is_the_mean_over_its_fills_and_fails_with_any_of_them():
+    """pair_mean: the SE of two fills is the larger of the runs' own and their scatter; a fill
+    that turned rigidly makes the row rigid_rotation (no mean of the other); a missing one, not run."""
+    from shearcal.ft4.stage import pair_mean
+
+    def run(name, local, se=0.005, status="ok"):
+        return {"name": name, "status": status, "torque": 2 * local, "torque_sem": 2 * se, "local": local,
+                "local_sem": se, "local_zz": local - 0.02}
+
+    row = pair_mean([run("a", 0.543, 0.007), run("b", 0.516, 0.006)])
+    assert row["status"] == "ok" and row["n"] == 2 and row["runs"] == ["a", "b"]
+    assert row["local"] == pytest.approx(0.5295) and row["local_zz"] == pytest.approx(0.5095)
+    assert row["local_spread"] == pytest.approx(0.027 / math.sqrt(2))
+    assert row["local_sem"] == pytest.approx(0.027 / 2)  # the scatter: larger than sqrt(0.007^2 + 0.006^2)/2
+    close = pair_mean([run("a", 0.500, 0.010), run("b", 0.501, 0.010)])
+    assert close["local_sem"] == pytest.approx(math.sqrt(2) * 0.010 / 2)  # the runs' own SE: larger
+    assert pair_mean([run("a", 0.5)])["local_sem"] == pytest.approx(0.005)
+    rigid = pair_mean([run("a", 0.5), run("b", 0.4, status="rigid_rotation")])
+    assert rigid["status"] == "rigid_rotation" and math.isnan(rigid["local"]) and math.isnan(rigid["torque"])
+    assert pair_mean([run("a", 0.5), None])["status"] == "not run"
+
+
+def test_table6_replicas_are_runs_on_beds_of_their_own():
+    """ft4.table_extra_seeds: each Table 6 pair again with the fill seed, tag seed<seed>, on its
+    own consolidation; the defaults' seed among them is refused."""
+    config = load_config()
+    seeds = config["ft4"]["table_extra_seeds"]
+    runs = ft4_runs_by_name(config)
+    for mu, mu_r, name in table_run_names(config):
+        reps = [n for n, r in runs.items() if (r["sliding_friction"], r["rolling_friction"]) == (mu, mu_r)
+                and r.get("tag", "").startswith("seed")]
+        assert sorted(runs[n]["seed"] for n in reps) == sorted(seeds)
+        beds = {consolidation_name(config, runs[n]) for n in [name, *reps]}
+        assert len(beds) == 1 + len(seeds)
+    with pytest.raises(ConfigError, match="table_extra_seeds"):
+        table_run_names(load_config(overrides={"ft4": {"table_extra_seeds": [config["ft4"]["defaults"]["seed"]]}}))
 
 
 def test_the_cell_as_a_model_compares_each_table_run_with_its_other_cells():
@@ -324,7 +371,7 @@ def test_a_failed_shared_consolidation_fails_its_runs_with_its_reason(tmp_path):
     import json
 
     config = load_config(SMOKE, overrides={"ft4": {"defaults": {"consolidate_max_chunks": 1},
-                                                   "runs": [{"wall_friction": 0.3}]}})
+                                                   "runs": [{"wall_friction": 0.3}], "table_extra_seeds": []}})
     name, = ft4_runs_by_name(config)
     bed = consolidation_name(config, ft4_runs_by_name(config)[name])
     record_file = tmp_path / bed / "consolidation.json"

@@ -14,7 +14,7 @@ import yaml
 from conftest import PAPER_TABLES, REPO
 from shearcal.core.config import ConfigError, load_config
 from shearcal.ft4.geometry import cell_geometry
-from shearcal.ft4.naming import FT4_RUN_SOURCES, ft4_runs_by_name, parse_ft4_run_name, wall_friction_runs
+from shearcal.ft4.naming import FT4_RUN_SOURCES, ft4_runs_by_name, parse_ft4_run_name, table_replica_names, wall_friction_runs
 from shearcal.report.stage import table8 as report_table8
 from shearcal.wall_friction.stage import calibration_slope, slope, write_table8
 from shearcal.workflow_support import ft4_settings, wall_friction_settings
@@ -40,7 +40,9 @@ def test_the_study_runs_are_ft4_runs_shared_with_ft4_runs_by_name():
     assert len(everything) == len(table6) + len(runs) - len(set(runs.values()) & set(table6))
     # the smoke study: mu_w = 0 and 0.3, its paper-loaded runs are ft4.runs' own
     smoke = wall_friction_runs(load_config(SMOKE))
-    assert {smoke[("paper", 0.0)], smoke[("paper", 0.3)]} == set(ft4_runs_by_name(load_config(SMOKE)))
+    # (and Table 6's replica of its pair on another fill, which the study does not use)
+    replicas = {n for names in table_replica_names(load_config(SMOKE)).values() for n in names}
+    assert {smoke[("paper", 0.0)], smoke[("paper", 0.3)]} == set(ft4_runs_by_name(load_config(SMOKE))) - replicas
 
 
 def test_run_overrides_cannot_change_the_study_physics():

@@ -11,7 +11,7 @@ import xarray as xr
 import yaml
 
 from shearcal.core.config import calibration_run, hss_run_name, hss_runs_by_name, load_config, resolve_hss_run
-from shearcal.ft4.naming import ft4_runs_by_name
+from shearcal.ft4.naming import ft4_runs_by_name, table_replica_names
 from shearcal.hss.run import run_hss, settings_for
 from conftest import REPO
 
@@ -337,10 +337,20 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
         assert float(t6["mu_star_hss_zz"][k]) == pytest.approx(hss.attrs["steady_mu_star_zz_mean"], rel=1e-12)
         assert json.loads(hss.attrs["run_parameters"])["inertial_number"] == cfg["ft4"]["defaults"]["inertial_number"]
     states = {}
-    # Table 6's runs (ft4.runs); the wall-friction study adds the instrument's beside them
-    for name in ft4_runs_by_name(load_config(smoke_tree / "config/smoke.yaml")):
+    # Table 6's runs (ft4.runs); the wall-friction study adds the instrument's beside them, and
+    # Table 6 its pair's replica on another fill (ft4.table_extra_seeds)
+    replicas = table_replica_names(cfg)
+    for name in set(ft4_runs_by_name(cfg)) - {n for names in replicas.values() for n in names}:
         ds = xr.open_dataset(smoke_tree / "results/smoke/ft4" / name / "run.nc")
         states[json.loads(ds.attrs["run_parameters"])["wall_friction"]] = ds.attrs
+    # the row is the mean over the fills, each on a bed of its own
+    (first, others), = replicas.items()
+    fills = [xr.open_dataset(smoke_tree / "results/smoke/ft4" / n / "run.nc").attrs for n in (first, *others)]
+    assert len(fills) == 1 + len(cfg["ft4"]["table_extra_seeds"]) >= 2 and int(t6["fills"][0]) == len(fills)
+    assert len({f["consolidation"] for f in fills}) == len(fills)
+    assert all(f["status"] == "ok" for f in fills)
+    assert float(t6["mu_star_local"][0]) == pytest.approx(np.mean([f["mu_star_local"] for f in fills]), rel=1e-9)
+    assert str(t6["runs"].values[0]).split() == [first, *others]
     assert states[0.3]["status"] == "ok" and 0.1 < states[0.3]["mu_star_local"] < 1.0
     assert states[0.3]["torque_balance_error"] < 0.05
     assert states[0.0]["status"] == "rigid_rotation"
@@ -378,7 +388,8 @@ def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):
     configured = cfg["ft4"]["defaults"]["coarse_graining_cell_dp"]
     local = cs["mu_star_local"].isel(pair=0)
     if configured in cfg["ft4"]["cell_size_study_dp"]:
-        assert float(local.sel(cell_size_dp=configured)) == pytest.approx(float(t6["mu_star_local"][0]), rel=1e-9)
+        # the study coarse-grains the pair's first fill, Table 6's own run (its row: the fills' mean)
+        assert float(local.sel(cell_size_dp=configured)) == pytest.approx(fills[0]["mu_star_local"], rel=1e-9)
     assert str(cs["status"].isel(pair=0).sel(cell_size_dp=3.0).values).startswith("no cell centre in the shear zone")
     assert "cell size" in (smoke_tree / "results/smoke/ft4/cell_size/table.md").read_text()
 

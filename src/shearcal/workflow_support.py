@@ -84,9 +84,10 @@ def ft4_settings(config: dict, name: str) -> dict:
 def ft4_table_settings(config: dict) -> dict:
     """The FT4 table's job: which runs make Table 6, and the experiment's mu* for Fig. 11."""
     ft4 = config["ft4"]
-    from shearcal.ft4.naming import table_run_names
+    from shearcal.ft4.naming import table_replica_names, table_run_names
 
-    out = {"ft4": {"defaults": ft4["defaults"], "table_runs": table_run_names(config)}}
+    out = {"ft4": {"defaults": ft4["defaults"], "table_runs": table_run_names(config),
+                   "table_replicas": table_replica_names(config)}}
     cal = config.get("calibration") or {}
     if cal.get("experiment"):
         from shearcal.calibration.experiment import read_measurements

@@ -123,7 +123,9 @@ def converged_below(ds: xr.Dataset, tolerance: float) -> float:
 
 def study_dataset(table6: xr.Dataset, run_paths: dict[str, Path], cell_sizes_dp: Sequence[float],
                   tolerance: float) -> xr.Dataset:
-    """Every ok Table 6 run at every cell size (dimension ``pair`` as in table6.nc)."""
+    """Every ok Table 6 pair's run at every cell size (dimension ``pair`` as in table6.nc): the
+    defaults' fill (``run``), not the mean over fills, since the cell size is a numerical knob of
+    one run's analysis, not of the bed."""
     per_pair, configured, cup = [], set(), set()
     for k in range(table6.sizes["pair"]):
         name, status = str(table6["run"].values[k]), str(table6["status"].values[k])

@@ -88,6 +88,24 @@ def _resolve(config: dict, entry: dict) -> dict:
 FT4_RUN_SOURCES = ("ft4", "wall_friction")
 
 
+def replica_tag(seed: int) -> str:
+    return f"seed{int(seed)}"
+
+
+def table_replica_entries(config: dict) -> list[dict]:
+    """``ft4.runs``-style entries of Table 6's replicas: each ``ft4.table_pairs`` pair again on a
+    bed filled with each of ``ft4.table_extra_seeds`` (tag ``seed<seed>``). One cell run's local
+    mu* scatters by 2-3x its blocked SE between fills (measured: 0.543 and 0.516 at (0.45, 0.15),
+    SE ~0.007), so a row is a mean over fills and its SE says so."""
+    ft4 = config.get("ft4") or {}
+    seeds = [int(s) for s in ft4.get("table_extra_seeds") or []]
+    if int(ft4.get("defaults", {}).get("seed", -1)) in seeds or len(set(seeds)) != len(seeds):
+        raise ConfigError(f"ft4.table_extra_seeds {seeds}: each seed once, none the defaults' seed "
+                          f"({ft4.get('defaults', {}).get('seed')}), whose runs are the rows' first")
+    return [{"sliding_friction": float(mu), "rolling_friction": float(mu_r), "seed": seed, "tag": replica_tag(seed)}
+            for mu, mu_r in ft4.get("table_pairs") or [] for seed in seeds]
+
+
 def table_run_names(config: dict) -> list[tuple[float, float, str]]:
     """Table 6's runs: (mu, mu_r, name) of each ``ft4.table_pairs`` pair at every FT4 default
     (cell, loading, mu_w, speed, no tag), the run its row reads; checks such as the 1 RPM run
@@ -102,6 +120,16 @@ def table_run_names(config: dict) -> list[tuple[float, float, str]]:
     return out
 
 
+def table_replica_names(config: dict) -> dict[str, list[str]]:
+    """Table 6's run of each pair (:func:`table_run_names`) -> its replicas' names, in seed order."""
+    out = {name: [] for _, _, name in table_run_names(config)}
+    for mu, mu_r, name in table_run_names(config):
+        for entry in table_replica_entries(config):
+            if (entry["sliding_friction"], entry["rolling_friction"]) == (mu, mu_r):
+                out[name].append(ft4_run_name(_resolve(config, entry)))
+    return out
+
+
 def ft4_runs_by_name(config: dict, sources: tuple[str, ...] = ("ft4",)) -> dict[str, dict]:
     """The configured FT4 runs, resolved (defaults, cell, material E), by name: those of
     ``ft4.runs`` (the default: Table 6's stage) and, with ``sources=FT4_RUN_SOURCES``, also the
@@ -109,7 +137,7 @@ def ft4_runs_by_name(config: dict, sources: tuple[str, ...] = ("ft4",)) -> dict[
     Runs of the same physics share a name and a directory."""
     entries = []
     if "ft4" in sources:
-        entries += list((config.get("ft4") or {}).get("runs", []))
+        entries += list((config.get("ft4") or {}).get("runs", [])) + table_replica_entries(config)
     if "wall_friction" in sources:
         entries += wall_friction_entries(config)
     runs: dict[str, dict] = {}

@@ -78,35 +78,68 @@ def _hss(paths: list[Path]) -> dict:
     return out
 
 
+def pair_mean(runs: list[dict | None]) -> dict:
+    """One Table 6 row from a pair's runs (the defaults' fill and its replicas on other fills).
+
+    A row is ok only if every run is: a fill that turned rigidly or failed makes the pair's
+    state that run's, never a mean of the others. The mean's SE is the larger of the runs' own
+    (sqrt(sum SE_i^2)/n) and their scatter (SD/sqrt(n), n >= 2): at n = 2 the scatter alone is a
+    one-degree-of-freedom guess, and the blocked SE alone ignores that fills differ."""
+    present = [r for r in runs if r is not None]
+    out = {"runs": [r["name"] for r in present], "n": len(present)}
+    bad = next((r for r in present if r["status"] != "ok"), None)
+    if not present or len(present) < len(runs) or bad is not None:
+        out["status"] = bad["status"] if bad is not None else "not run"
+        return {**out, **{k: math.nan for k in ("torque", "torque_sem", "local", "local_sem", "local_zz",
+                                                "local_spread", "torque_spread")}}
+    n = len(present)
+    out["status"] = "ok"
+    for key in ("torque", "local"):
+        v = np.array([r[key] for r in present], dtype=float)
+        se = np.array([r[key + "_sem"] for r in present], dtype=float)
+        spread = float(np.std(v, ddof=1)) if n > 1 else math.nan
+        out[key] = float(v.mean())
+        out[key + "_sem"] = max(float(np.sqrt(np.sum(se ** 2))) / n, spread / math.sqrt(n) if n > 1 else 0.0)
+        out[key + "_spread"] = spread
+    out["local_zz"] = float(np.mean([r["local_zz"] for r in present]))
+    return out
+
+
 def table6_dataset(ft4: dict, rows: list[dict], hss: dict | None = None) -> xr.Dataset:
     """The contract's table: each pair's run at every FT4 default (``ft4.table_runs``:
-    (mu, mu_r, run name), :func:`shearcal.ft4.naming.table_run_names`)."""
+    (mu, mu_r, run name), :func:`shearcal.ft4.naming.table_run_names`) and its replicas on other
+    fills (``ft4.table_replicas``), averaged by :func:`pair_mean`."""
     by_name = {r["name"]: r for r in rows}
+    replicas = ft4.get("table_replicas") or {}
     pairs = [(mu, mu_r) for mu, mu_r, _ in ft4["table_runs"]]
-    chosen = [by_name.get(name) for _, _, name in ft4["table_runs"]]
+    chosen = [pair_mean([by_name.get(n) for n in (name, *replicas.get(name, []))]) for _, _, name in ft4["table_runs"]]
 
     def col(key, units, long_name):
-        return ("pair", np.array([r[key] if r else math.nan for r in chosen], dtype=float),
-                {"units": units, "long_name": long_name})
+        return ("pair", np.array([r[key] for r in chosen], dtype=float), {"units": units, "long_name": long_name})
 
     ds = xr.Dataset(
         {
             "mu": ("pair", np.array([p[0] for p in pairs], dtype=float), {"units": "1", "long_name": "sliding friction mu"}),
             "mu_r": ("pair", np.array([p[1] for p in pairs], dtype=float), {"units": "1", "long_name": "rolling friction mu_r"}),
-            "mu_star_torque": col("torque", "1", "bulk friction by the torque method (eqs 30-32: tau over the disc R_c, sigma = F_base / pi R_c^2)"),
-            "mu_star_torque_sem": col("torque_sem", "1", "standard error of mu_star_torque (blocked)"),
-            "mu_star_local": col("local", "1", "bulk friction by the local method (<tau_theta_z>/<P_local>, radial mean beyond R_i)"),
-            "mu_star_local_sem": col("local_sem", "1", "standard error of mu_star_local (blocked)"),
-            "mu_star_local_zz": col("local_zz", "1", "the local method as <tau_theta_z>/<sigma_zz> (radial mean beyond R_i)"),
+            "mu_star_torque": col("torque", "1", "bulk friction by the torque method (eqs 30-32: tau over the disc R_c, sigma = F_base / pi R_c^2), mean over fills"),
+            "mu_star_torque_sem": col("torque_sem", "1", "standard error of mu_star_torque (blocked within runs, or the fills' scatter if larger)"),
+            "mu_star_local": col("local", "1", "bulk friction by the local method (<tau_theta_z>/<P_local>, radial mean beyond R_i), mean over fills"),
+            "mu_star_local_sem": col("local_sem", "1", "standard error of mu_star_local (blocked within runs, or the fills' scatter if larger)"),
+            "mu_star_local_spread": col("local_spread", "1", "standard deviation of mu_star_local over the fills (NaN: one fill)"),
+            "mu_star_local_zz": col("local_zz", "1", "the local method as <tau_theta_z>/<sigma_zz> (radial mean beyond R_i), mean over fills"),
+            "fills": ("pair", np.array([r["n"] for r in chosen], dtype=int), {"units": "1", "long_name": "runs (bed fills) averaged"}),
             "mu_star_hss_P": ("pair", np.array([(hss or {}).get((round(p[0], 6), round(p[1], 6)), (math.nan,) * 2)[0]
                                                 for p in pairs], dtype=float),
                               {"units": "1", "long_name": "HSS tau/P of the pair (calibration base numerics); NaN: not run"}),
             "mu_star_hss_zz": ("pair", np.array([(hss or {}).get((round(p[0], 6), round(p[1], 6)), (math.nan,) * 2)[1]
                                                  for p in pairs], dtype=float),
                                {"units": "1", "long_name": "HSS tau/sigma_zz of the pair (calibration base numerics)"}),
-            "status": ("pair", np.array([r["status"] if r else "not run" for r in chosen], dtype=object),
-                       {"long_name": "run status (ok, rigid_rotation, head_slip, unstable, failed, not run)"}),
-            "run": ("pair", np.array([r["name"] if r else "" for r in chosen], dtype=object), {"long_name": "FT4 run name"}),
+            "status": ("pair", np.array([r["status"] for r in chosen], dtype=object),
+                       {"long_name": "run status (ok, rigid_rotation, head_slip, unstable, failed, not run): ok if every fill is"}),
+            "run": ("pair", np.array([name if name in by_name else "" for _, _, name in ft4["table_runs"]], dtype=object),
+                    {"long_name": "FT4 run name (the defaults' fill)"}),
+            "runs": ("pair", np.array([" ".join(r["runs"]) for r in chosen], dtype=object),
+                     {"long_name": "FT4 runs averaged (the defaults' fill first), space-separated"}),
         },
         coords={"pair": ("pair", np.arange(len(pairs)), {"long_name": "index of the (mu, mu_r) pair"})},
         attrs={"title": "shearcal FT4 shear cell: Table 6", **provenance_attrs()},
@@ -315,13 +348,15 @@ def paper_comparison_markdown(ds: xr.Dataset, paper: list[dict]) -> str:
     lines = ["## Table 6 beside the paper's", "",
              "Ours: HSS on the calibration's base numerics; SC: the FT4 runs of the default cell and loading "
              "(the torque method by eq 30 as the paper reads it; the local method's radial mean beyond R_i). "
-             "Paper: Angus et al. (2020) Table 6. A run that is not ok shows its state, not a number.", "",
+             "Paper: Angus et al. (2020) Table 6. Ours: the mean over the pair's bed fills (every run is in "
+             "the table below), SE the larger of the runs' blocked SEs and the fills' scatter. A pair with a "
+             "run that is not ok shows that state, not a number.", "",
              "The local method is <tau_theta_z>/<P_local>, as the paper's; like for like it meets HSS tau/P "
              "(the paper's HSS column, eq 28), and as <tau_theta_z>/<sigma_zz> HSS tau/sigma_zz.", "",
              "| mu | mu_r | paper HSS | ours HSS tau/P | ours HSS tau/sigma_zz | paper SC torque | ours SC torque | "
              "paper SC local | ours SC local | ours local - HSS tau/P | ours SC local tau/sigma_zz | "
-             "ours local - HSS tau/sigma_zz (both /sigma_zz) | status |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "ours local - HSS tau/sigma_zz (both /sigma_zz) | fills (local mu* SD) | status |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for k in range(ds.sizes["pair"]):
         mu, mu_r = float(ds["mu"][k]), float(ds["mu_r"][k])
         ref = next((e for e in paper if abs(e["mu"] - mu) < 1e-9 and abs(e["mu_r"] - mu_r) < 1e-9), None)
@@ -333,12 +368,18 @@ def paper_comparison_markdown(ds: xr.Dataset, paper: list[dict]) -> str:
             v, se = float(ds[var][k]), float(ds[var + "_sem"][k])
             return f"{v:.3f} +- {se:.3f}" if math.isfinite(v) else str(ds["status"].values[k])
 
+        def fills(k):
+            n = int(ds["fills"][k]) if "fills" in ds else 1
+            sd = float(ds["mu_star_local_spread"][k]) if "mu_star_local_spread" in ds else math.nan
+            return f"{n}" + (f" ({sd:.3f})" if math.isfinite(sd) else "")
+
         gap_p = float(ds["mu_star_local"][k]) - float(ds["mu_star_hss_P"][k])
         gap_zz = float(ds["mu_star_local_zz"][k]) - float(ds["mu_star_hss_zz"][k])
         lines.append(f"| {mu:.2f} | {mu_r:.2f} | {pp('hss')} | {_f(float(ds['mu_star_hss_P'][k])) or 'not run'} | "
                      f"{_f(float(ds['mu_star_hss_zz'][k])) or 'not run'} | {pp('sc_torque')} | {ours('mu_star_torque')} | "
                      f"{pp('sc_local')} | {ours('mu_star_local')} | {_f(gap_p) or '-'} | "
-                     f"{_f(float(ds['mu_star_local_zz'][k])) or '-'} | {_f(gap_zz) or '-'} | {ds['status'].values[k]} |")
+                     f"{_f(float(ds['mu_star_local_zz'][k])) or '-'} | {_f(gap_zz) or '-'} | {fills(k)} | "
+                     f"{ds['status'].values[k]} |")
     return "\n".join(lines) + "\n"
 
 
@@ -363,8 +404,11 @@ def write_table6(settings: dict, runs: list[Path], hss_runs: list[Path], out_nc:
         md += "\n" + models
     atomic.write_text(out_md, md)
     exp = settings.get("mu_star_exp")
-    figure9(rows, figures[9])
-    figure10(rows, figures[10])
-    figure11(rows, figures[11], tuple(exp) if exp else None)
-    figure12(rows, figures[12])
+    # the figures show each pair's first fill: its replicas would double every curve
+    replicas = {n for names in (settings["ft4"].get("table_replicas") or {}).values() for n in names}
+    shown = [r for r in rows if r["name"] not in replicas]
+    figure9(shown, figures[9])
+    figure10(shown, figures[10])
+    figure11(shown, figures[11], tuple(exp) if exp else None)
+    figure12(shown, figures[12])
     return ds

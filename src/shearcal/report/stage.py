@@ -230,7 +230,8 @@ def table6(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
                   "verdict", "source", "paper SC torque", "ours SC torque", "z", "verdict", "paper SC local",
                   "ours SC local", "z", "verdict"],
               note=MU_NOTE.format(sigma=sigma) + " SC: the FT4 stage's results/<profile>/ft4/table6.nc "
-                   "(mu_star_torque, mu_star_local with _sem) on dimension pair.")
+                   "(mu_star_torque, mu_star_local with _sem) on dimension pair: the mean over the pair's bed "
+                   "fills (ft4.table_extra_seeds), SE the larger of the runs' own and the fills' scatter.")
     ours = _hss_pairs(inputs)
     sc = None
     if plan.get("ft4") and "ft4_table6" in inputs:
@@ -248,7 +249,8 @@ def table6(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
                 sel = sc.where((abs(sc["mu"] - e["mu"]) < 1e-9) & (abs(sc["mu_r"] - e["mu_r"]) < 1e-9), drop=True)
                 val = float(sel[f"mu_star_{kind}"].values[0]) if sel.sizes.get("pair", 0) else float("nan")
                 se = float(sel[f"mu_star_{kind}_sem"].values[0]) if sel.sizes.get("pair", 0) else float("nan")
-                c = verdict(val, se, p, ppm, sigma, "ok" if math.isfinite(val) else NOT_RUN)
+                state = str(sel["status"].values[0]) if sel.sizes.get("pair", 0) else NOT_RUN
+                c = verdict(val, se, p, ppm, sigma, "ok" if math.isfinite(val) else state)
             else:
                 c = verdict(None, None, p, ppm, sigma, NOT_RUN)
             row += [_pm(p, ppm), _pm(c.ours, c.ours_se) or "not run"] + t.cell(f"({e['mu']}, {e['mu_r']}) SC {kind}", c)
