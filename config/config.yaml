@@ -268,7 +268,7 @@ ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; T
     - {sliding_friction: 0.25, rolling_friction: 0.0, tag: bed34, cell_overrides: {bed_height_dp: 34.0}}
   table_pairs: [[0.45, 0.15], [0.25, 0.20], [0.25, 0.0]]
   # a second fill of each pair: one run's local mu* moved 0.027 between two fills at (0.45, 0.15)
-  # (SE 0.007 each; 2026-12-20), so Table 6 is a mean over two beds (+3 beds and runs, ~19 min)
+  # (SE 0.007 each; 2026-12-20), so Table 6 is a mean over two fills (+1 bed, shared, 3 runs, ~10 min)
   table_extra_seeds: [4343]
   # the local method's cell size (rule ft4_cell_size): the paper's four and finer ones, for
   # a cup of 10 d_p where the paper's 3.2 d_p is 0.32 R_e, not its 0.064 R_e

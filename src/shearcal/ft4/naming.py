@@ -94,7 +94,8 @@ def replica_tag(seed: int) -> str:
 
 def table_replica_entries(config: dict) -> list[dict]:
     """``ft4.runs``-style entries of Table 6's replicas: each ``ft4.table_pairs`` pair again on a
-    bed filled with each of ``ft4.table_extra_seeds`` (tag ``seed<seed>``). One cell run's local
+    bed filled with each of ``ft4.table_extra_seeds`` (tag ``seed<seed>``; the pairs share a
+    seed's bed, as they share the defaults'). One cell run's local
     mu* scatters by 2-3x its blocked SE between fills (measured: 0.543 and 0.516 at (0.45, 0.15),
     SE ~0.007), so a row is a mean over fills and its SE says so."""
     ft4 = config.get("ft4") or {}
