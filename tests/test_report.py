@@ -47,3 +47,33 @@ def test_plan_follows_the_config_not_the_files():
     plan = report_plan(cfg)
     assert not plan["networks"] and not plan["sweep"]
     assert not any(k.startswith(("fig8", "sweep")) for k in report_inputs(cfg, "results/smoke"))
+
+
+def test_figure9_draws_the_hss_and_the_cell_pdfs_on_the_same_bins(tmp_path):
+    """The report's Fig. 9: HSS PDFs (networks.nc) and the cell's (table6.nc, cell_force_pdf)
+    on one axes; a table6.nc without cell PDFs leaves the HSS half only."""
+    import numpy as np
+    import xarray as xr
+
+    from shearcal import networks as nw
+    from shearcal.ft4.stage import _with_force_pdfs
+    from shearcal.report.stage import figure9
+
+    spec = load_config()["networks"]
+    rng = np.random.default_rng(5)
+    pdfs = [nw.force_pdf(rng.exponential(1.0, 5000), bins=nw.force_bin_edges(spec)) for _ in range(2)]
+    hss = xr.Dataset({"force_pdf": (("run", "force_bin"), np.array([p.density for p in pdfs])),
+                      "mu": ("run", [0.25, 0.25]), "mu_r": ("run", [0.0, 0.2])},
+                     coords={"force_bin": pdfs[0].centres})
+    hss.to_netcdf(tmp_path / "networks.nc")
+    bare = xr.Dataset({"mu": ("pair", [0.45, 0.25]), "mu_r": ("pair", [0.15, 0.0])})
+    bare.to_netcdf(tmp_path / "bare.nc")
+    runs = [{"status": "ok", "ds": xr.Dataset({"force_pdf": ("force_bin", p.density)}, coords={"force_bin": p.centres})}
+            for p in pdfs]
+    cell = _with_force_pdfs(bare, [runs[0], None])  # the second pair has no ok run: NaN, not drawn
+    assert np.allclose(cell["cell_force_pdf"][0], pdfs[0].density) and np.isnan(cell["cell_force_pdf"][1]).all()
+    cell.to_netcdf(tmp_path / "table6.nc")
+    assert figure9(tmp_path / "networks.nc", tmp_path / "table6.nc", tmp_path / "f.png") == {"hss", "cell"}
+    assert (tmp_path / "f.png").stat().st_size > 10_000
+    assert figure9(tmp_path / "networks.nc", tmp_path / "bare.nc", tmp_path / "g.png") == {"hss"}
+    assert figure9(tmp_path / "networks.nc", None, tmp_path / "h.png") == {"hss"}

@@ -313,6 +313,8 @@ def test_report_lists_every_item_run_or_not_run(smoke_tree):
     for name in ("Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Table 8", "Fig. 7", "Fig. 8", "Fig. 9",
                  "Fig. 10", "Fig. 11", "Fig. 12", "Fig. 13"):
         assert items[name]["status"].startswith("run"), (name, items[name])
+    # Fig. 9 draws both halves: the HSS networks' PDFs and the cell's shear zone (table6.nc)
+    assert items["Fig. 9"]["status"] == "run" and "table6.nc" in items["Fig. 9"]["source"], items["Fig. 9"]
     md = (smoke_tree / "results/smoke/report/reproduction.md").read_text()
     for name in expected:
         assert name in md

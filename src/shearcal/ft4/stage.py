@@ -144,6 +144,26 @@ def table6_dataset(ft4: dict, rows: list[dict], hss: dict | None = None) -> xr.D
         coords={"pair": ("pair", np.arange(len(pairs)), {"long_name": "index of the (mu, mu_r) pair"})},
         attrs={"title": "shearcal FT4 shear cell: Table 6", **provenance_attrs()},
     )
+    return _with_force_pdfs(ds, [by_name.get(name) for _, _, name in ft4["table_runs"]])
+
+
+def _with_force_pdfs(ds: xr.Dataset, first_fills: list[dict | None]) -> xr.Dataset:
+    """The shear zone's contact-force PDF of each pair's first fill (the cell half of Fig. 9, which
+    the report draws beside the HSS networks' on the same bins), NaN where a run has none."""
+    pdfs = [(r["ds"]["force_bin"].values, r["ds"]["force_pdf"].values)
+            if r is not None and r["status"] == "ok" and "ds" in r and "force_pdf" in r["ds"] else None
+            for r in first_fills]
+    width = max((len(p[0]) for p in pdfs if p is not None), default=0)
+    if not width:
+        return ds
+    centre, density = np.full((len(pdfs), width), np.nan), np.full((len(pdfs), width), np.nan)
+    for k, p in enumerate(pdfs):
+        if p is not None:
+            centre[k, :len(p[0])], density[k, :len(p[1])] = p
+    ds["cell_force_bin"] = (("pair", "cell_force_bin_index"), centre,
+                            {"units": "1", "long_name": "|F|/<F> (geometric bin centre) of the cell's force PDF"})
+    ds["cell_force_pdf"] = (("pair", "cell_force_bin_index"), density,
+                            {"units": "1", "long_name": "PDF of |F|/<F> in the cell's shear zone (the pair's first fill)"})
     return ds
 
 

@@ -349,6 +349,50 @@ def _placeholder(path: Path, title: str, reason: str) -> None:
     atomic.save_figure(fig, path)
 
 
+def figure9(networks_nc, table6_nc, out: Path) -> set[str]:
+    """Fig. 9: the contact-force PDF of the HSS runs (networks.nc, solid) and of the cell's shear
+    zone (table6.nc's first fills, dashed), both on the ``networks`` config's bins. Returns the
+    halves drawn ({"hss", "cell"})."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(3.5, 2.8))
+    drawn, colours = set(), {}
+    sources = [("hss", networks_nc, "run", "force_bin", "force_pdf", "-", "HSS"),
+               ("cell", table6_nc, "pair", "cell_force_bin", "cell_force_pdf", "--", "cell")]
+    for half, path, dim, xvar, yvar, style, label in sources:
+        if not path:
+            continue
+        with xr.open_dataset(path) as ds:
+            ds = ds.load()
+        if yvar not in ds:
+            continue
+        for k in range(ds.sizes[dim]):
+            y = ds[yvar].isel({dim: k}).values
+            x = (ds[xvar].isel({dim: k}) if ds[xvar].ndim == 2 else ds[xvar]).values
+            ok = np.isfinite(y) & (y > 0)
+            if not ok.any():
+                continue
+            pair = (round(float(ds["mu"][k]), 6), round(float(ds["mu_r"][k]), 6))
+            colour = colours.setdefault(pair, f"C{len(colours)}")  # a pair has one colour in both halves
+            ax.loglog(x[ok], y[ok], style, color=colour, marker="o", ms=2.2, lw=1,
+                      label=f"{label} ({pair[0]:.2f}, {pair[1]:.2f})")
+            drawn.add(half)
+    ax.axvline(1.0, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel("normalised contact force |F|/<F> [1]", fontsize=8)
+    ax.set_ylabel("P(|F|/<F>) [1]", fontsize=8)
+    ax.tick_params(labelsize=7)
+    if drawn:
+        ax.legend(fontsize=6, frameon=False, title="(mu, mu_r)", title_fontsize=6)
+    ax.set_title("Fig. 9: contact-force PDF, HSS (solid) and cell (dashed)", fontsize=7)
+    fig.tight_layout()
+    atomic.save_figure(fig, out)
+    plt.close(fig)
+    return drawn
+
+
 def figures(inputs: dict, plan: dict, out_dir: Path) -> list[dict]:
     """Each of Figs. 7-13 as report/figureN.png: the stage's figure, or a 'not run' card."""
     items = []
@@ -357,6 +401,14 @@ def figures(inputs: dict, plan: dict, out_dir: Path) -> list[dict]:
     for n, (title, stage) in FIGURES.items():
         out = out_dir / f"figure{n}.png"
         src = inputs.get(sources[n]) if plan.get(stage) else None
+        if n == 9 and src:  # drawn here: the HSS PDFs and the cell's on the same axes and bins
+            halves = figure9(inputs.get("networks_nc"), inputs.get("ft4_table6") if plan.get("ft4") else None, out)
+            status = "run" + ("" if halves == {"hss", "cell"} else " (HSS half; the shear-cell half: not run)")
+            items.append({"item": "Fig. 9", "title": title, "status": status,
+                          "source": " ".join(str(inputs[k]) for k in ("networks_nc", "ft4_table6")
+                                             if k in inputs and (k != "ft4_table6" or plan.get("ft4"))),
+                          "file": out.name})
+            continue
         if src:
             with atomic.atomic_path(out, suffix=".png") as tmp:
                 shutil.copyfile(src, tmp)
