@@ -100,3 +100,44 @@ def test_adaptive_run_stops_on_standard_error(tmp_path, monkeypatch, target, sto
     # the same rule on the finished series stops at the same place
     replayed = run_length.replay(ds, gd, start, target, chunk, chunk, run["strain"])
     assert replayed.strain == pytest.approx(strain_end, abs=1e-9)
+
+
+def test_lammps_killed_from_outside_writes_nothing_and_resumes(tmp_path, monkeypatch):
+    """LAMMPS's ranks stopped by SIGTERM that the run's Python did not send (an operator's pkill,
+    a scheduler's preemption): once recorded as status failed in a final run.nc, which the
+    workflow then took as done (a calibration run, 2026-12-20). Now: no run.nc, exit 75, the
+    restarts kept; the rerun resumes and records the segment as interrupted."""
+    import json
+
+    monkeypatch.chdir(tmp_path)
+    cfg_path = REPO / "config" / "smoke.yaml"
+    cfg = load_config(cfg_path)
+    name = hss_run_name(resolve_hss_run(cfg, 0))
+    out = Path(name) / "run.nc"
+    cmd = [sys.executable, "-m", "shearcal", "hss", "--config", str(cfg_path), "--run", name,
+           "--out", str(out), "--log", str(tmp_path / "log.lammps"), "--ranks", "2"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    restart = out.parent / "work" / "restart.shear.b"
+    deadline = time.monotonic() + 180
+    while not restart.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert restart.exists(), "no restart file was written"
+    series = out.parent / "work" / "series.txt"
+    rows_at_restart = series.stat().st_size
+    while series.stat().st_size == rows_at_restart and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.01)
+    # the ranks only: LAMMPS runs in a session of its own, so find them by their input file
+    ranks = subprocess.run(["pgrep", "-f", f"lmp -in {(out.parent / 'work').resolve()}"], capture_output=True,
+                           text=True).stdout.split()
+    assert ranks, "no LAMMPS rank found"
+    for pid in ranks:
+        os.kill(int(pid), signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 75, err[-2000:]
+    assert "SIGTERM from outside" in err and "run it again to resume" in err
+    assert not out.exists() and restart.exists()  # nothing written as a result, the restarts kept
+
+    ds = run_hss(settings_for(cfg, name), name, out, Path("log2.lammps"), ranks=1)
+    assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
+    history = json.loads(ds.attrs["resume_history"])
+    assert [h["outcome"] for h in history] == ["interrupted", "ok"] and history[1]["start_step"] > 0

@@ -57,6 +57,17 @@ def test_lammps_error_is_failed(tmp_path):
         (1, "ERROR: Fix halt condition for fix-id guard met on step 236 with value 1\n", "unstable"),
         (3, "SHEARCAL_FAIL pressure never settled: |P/P_objective - 1| = 0.3\n", "failed"),
         (139, "Segmentation fault\n", "failed"),
+        # stopped from outside: one rank (a negative code), or MPICH hydra's report of a rank
+        (-15, "Step Temp\n", "interrupted"),
+        (-9, "", "interrupted"),
+        (15, "=   EXIT CODE: 15\nYOUR APPLICATION TERMINATED WITH THE EXIT STRING: Terminated (signal 15)\n",
+         "interrupted"),
+        (9, "YOUR APPLICATION TERMINATED WITH THE EXIT STRING: Killed (signal 9)\n", "interrupted"),
+        # a crash is a failure, and so is a kill that came with a LAMMPS error
+        (-11, "", "failed"),
+        (11, "YOUR APPLICATION TERMINATED WITH THE EXIT STRING: Segmentation fault (signal 11)\n", "failed"),
+        (15, "ERROR: Lost contact\nYOUR APPLICATION TERMINATED WITH THE EXIT STRING: Terminated (signal 15)\n",
+         "failed"),
     ],
 )
 def test_classify(code, text, status):

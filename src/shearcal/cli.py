@@ -13,6 +13,9 @@ import sys
 from pathlib import Path
 
 from shearcal.core.config import ConfigError, load_config
+from shearcal.core.runner import LammpsInterrupted
+
+EX_TEMPFAIL = 75  # sysexits.h: try again later (an interrupted run resumes)
 
 
 def _add_lammps_job(p, out_help: str) -> None:
@@ -314,6 +317,10 @@ def main(argv: list[str] | None = None) -> int:
             for row in run_benchmarks(_settings(args, ws.benchmark_settings), Path(args.out), strain=args.strain,
                                       repeats=args.repeats, out_md=Path(args.out_md)):
                 print(row)
+    except LammpsInterrupted as exc:
+        # stopped from outside: no output was written, the restarts are kept for the rerun
+        print(f"shearcal {args.command}: interrupted ({exc}); run it again to resume", file=sys.stderr)
+        return EX_TEMPFAIL
     except (ConfigError, KeyError) as exc:
         # a user error (bad config, unknown run or study): one line, no traceback
         message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc

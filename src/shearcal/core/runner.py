@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import re
 import resource
+import signal
 import subprocess
 import sys
 import threading
@@ -102,8 +103,30 @@ def lammps_command(input_file: Path, log_file: Path, ranks: int, omp_threads: in
     return lmp
 
 
+# signals by which an operator, a scheduler (preemption, the time limit) or the OOM killer stops
+# a job from outside: the run is cut short, not wrong; a crash (SIGSEGV, SIGABRT, ...) is a failure
+INTERRUPTING_SIGNALS = {signal.SIGHUP: "SIGHUP", signal.SIGINT: "SIGINT", signal.SIGKILL: "SIGKILL",
+                        signal.SIGTERM: "SIGTERM"}
+_HYDRA_SIGNAL_RE = re.compile(r"TERMINATED WITH THE EXIT STRING: .*\(signal (\d+)\)")
+
+
+class LammpsInterrupted(RuntimeError):
+    """LAMMPS was stopped from outside (a signal this process did not send). Nothing is written
+    as a result: the run's restart files stay, and running it again resumes from them."""
+
+
+def killed_by(returncode: int, text: str) -> int | None:
+    """The signal that stopped LAMMPS, or None: a negative exit code (one rank, no mpirun), or
+    MPICH hydra's report for a rank (its own exit code is then the signal number)."""
+    if returncode < 0:
+        return -returncode
+    m = _HYDRA_SIGNAL_RE.search(text)
+    return int(m.group(1)) if m and returncode != 0 else None
+
+
 def classify(returncode: int, text: str) -> tuple[str, str]:
-    """(status, reason) from the exit code and LAMMPS's output."""
+    """(status, reason) from the exit code and LAMMPS's output. ``interrupted``: stopped by an
+    interrupting signal from outside, with no LAMMPS error (:class:`LammpsInterrupted`)."""
     if "Fix halt condition" in text:
         return "unstable", "kinetic energy or overlap exceeded its bound (fix halt)"
     if "Lost atoms" in text:
@@ -111,6 +134,10 @@ def classify(returncode: int, text: str) -> tuple[str, str]:
     m = re.search(r"SHEARCAL_FAIL (.*)", text)
     if m:
         return "failed", m.group(1).strip()
+    sig = killed_by(returncode, text)
+    if sig in INTERRUPTING_SIGNALS and not any("ERROR" in ln for ln in text.splitlines()):
+        return "interrupted", (f"LAMMPS stopped by {INTERRUPTING_SIGNALS[sig]} from outside (an operator, the "
+                               "scheduler or the OOM killer)")
     if re.search(r"\bnan\b|\binf\b", text.split("Setting up Verlet run")[-1], re.IGNORECASE) and returncode != 0:
         return "unstable", "non-finite values in the thermo output"
     if returncode != 0:
@@ -179,6 +206,9 @@ def run_lammps(
     text = "\n".join(lines)
     stages = [ln.split("SHEARCAL_STAGE", 1)[1].strip() for ln in lines if "SHEARCAL_STAGE" in ln]
     status, reason = classify(returncode, text)
+    if status == "interrupted":  # never a result: the caller's outputs stay unwritten, restarts kept
+        print(f"[{label}] {reason}: nothing written; run it again to resume", file=progress_stream, flush=True)
+        raise LammpsInterrupted(f"{label}: {reason}")
     loop_time = steps = atom_steps = 0.0
     loops = list(_LOOP_RE.finditer(text))
     for m in loops:
