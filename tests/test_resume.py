@@ -19,29 +19,35 @@ from conftest import REPO
 pytestmark = pytest.mark.lammps
 
 
-def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
-    # Relative output paths, as Snakemake passes them (a resume once failed only with those).
+def _start_past_second_restart(tmp_path, monkeypatch, *extra, stderr=subprocess.DEVNULL):
+    """A smoke run (hss.runs[0]: mu_r = 0, strain 2.5) started as its own process, returned once
+    LAMMPS is past its second restart's write: a series row after it (fix print writes its row
+    before the step's restart). Killed mid-write (seen on a loaded machine), the run rightly sets
+    the empty restart aside first, which is test_restart_fallback's case, not these.
+    Relative output paths, as Snakemake passes them (a resume once failed only with those)."""
     monkeypatch.chdir(tmp_path)
     cfg_path = REPO / "config" / "smoke.yaml"
     cfg = load_config(cfg_path)
-    name = hss_run_name(resolve_hss_run(cfg, 0))  # hss.runs[0]: mu_r = 0, strain 2.5
+    name = hss_run_name(resolve_hss_run(cfg, 0))
     out = Path(name) / "run.nc"
     cmd = [sys.executable, "-m", "shearcal", "hss", "--config", str(cfg_path), "--run", name,
-           "--out", str(out), "--log", str(tmp_path / "log.lammps")]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+           "--out", str(out), "--log", str(tmp_path / "log.lammps"), *extra]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=stderr, text=True)
     restart = out.parent / "work" / "restart.shear.b"  # the second restart: well into the shear
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 180
     while not restart.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
     assert restart.exists(), "no restart file was written"
-    # Kill only once LAMMPS is past the restart's write: a series row after it (fix print writes
-    # its row before the step's restart). Killed mid-write (seen on a loaded machine), the run
-    # rightly sets the empty restart aside first, which is test_restart_fallback's case, not this one.
     series = out.parent / "work" / "series.txt"
     rows_at_restart = series.stat().st_size
     while series.stat().st_size == rows_at_restart and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.01)
     assert series.stat().st_size > rows_at_restart and restart.stat().st_size > 0
+    return cfg, name, out, restart, proc
+
+
+def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
+    cfg, name, out, restart, proc = _start_past_second_restart(tmp_path, monkeypatch)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not out.exists()  # killed before the end: no run.nc, no half-written file
@@ -109,23 +115,8 @@ def test_lammps_killed_from_outside_writes_nothing_and_resumes(tmp_path, monkeyp
     restarts kept; the rerun resumes and records the segment as interrupted."""
     import json
 
-    monkeypatch.chdir(tmp_path)
-    cfg_path = REPO / "config" / "smoke.yaml"
-    cfg = load_config(cfg_path)
-    name = hss_run_name(resolve_hss_run(cfg, 0))
-    out = Path(name) / "run.nc"
-    cmd = [sys.executable, "-m", "shearcal", "hss", "--config", str(cfg_path), "--run", name,
-           "--out", str(out), "--log", str(tmp_path / "log.lammps"), "--ranks", "2"]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    restart = out.parent / "work" / "restart.shear.b"
-    deadline = time.monotonic() + 180
-    while not restart.exists() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    assert restart.exists(), "no restart file was written"
-    series = out.parent / "work" / "series.txt"
-    rows_at_restart = series.stat().st_size
-    while series.stat().st_size == rows_at_restart and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.01)
+    cfg, name, out, restart, proc = _start_past_second_restart(tmp_path, monkeypatch, "--ranks", "2",
+                                                               stderr=subprocess.PIPE)
     # the ranks only: LAMMPS runs in a session of its own, so find them by their input file
     ranks = subprocess.run(["pgrep", "-f", f"lmp -in {(out.parent / 'work').resolve()}"], capture_output=True,
                            text=True).stdout.split()
