@@ -22,7 +22,7 @@ from shearcal.core.config import network_runs
 from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TABLES
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
-                                       report_inputs, report_settings,
+                                       benchmark_dir, cost_settings, report_inputs, report_settings,
                                        ft4_cell_size_settings, ft4_consolidation_of, ft4_consolidation_settings, ft4_hss_runs, ft4_settings, snapshot_selection, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
                                        wall_friction_settings, wall_friction_uses_calibration)
 
@@ -45,7 +45,7 @@ os.environ["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), os.enviro
 PROFILE = CFG["profile"]
 RESULTS = f"results/{PROFILE}"
 LOGS = f"logs/{PROFILE}"
-BENCH = f"benchmarks/{PROFILE}"
+BENCH = benchmark_dir(CFG)
 # How LAMMPS jobs start their ranks: 'local' (the wheel's mpiexec) or e.g. 'srun --mpi=pmi2'
 # (runner.launcher; the SLURM profile sets it). A resource, not a param: it reruns nothing.
 MPI_LAUNCHER = mpi_launcher_prefix(CFG)
@@ -105,5 +105,6 @@ rule all:
         rules.wall_friction.input,
         # the reproduction report (its inputs: every stage of this profile's plan, networks included)
         rules.reproduction_report.output,
+        rules.cost_ledger.output,
         # a figure of every run the calibration's design proposed
         lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w) + e_report_runs(w)],

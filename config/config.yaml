@@ -158,6 +158,7 @@ report:                         # the reproduction report (rule report) and docs
   verdict_sigma: 1.0
   snapshot_files:              # docs/measured/default_<name> <- results/default/<path> (make snapshots)
     reproduction.md: report/reproduction.md
+    cost.md: report/cost.md               # the jobs' wall and CPU hours per stage (benchmark files)
     ft4_table6.md: ft4/table6.md          # the FT4 stage's own table: every run, the torque budget, costs
     ft4_figure9.png: ft4/figure9.png
     ft4_figure10.png: ft4/figure10.png

@@ -6,6 +6,7 @@ import json
 import sys
 
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 import yaml
@@ -322,6 +323,21 @@ def test_report_lists_every_item_run_or_not_run(smoke_tree):
     # Table 6: our HSS cells have numbers, the shear-cell cells say not run
     t6 = (smoke_tree / "results/smoke/report/table6.md").read_text()
     assert "not run" in t6 and ("within" in t6 or "outside" in t6)
+
+
+def test_cost_ledger_has_every_job_of_the_dag_measured(smoke_tree):
+    """The ledger's plan names the files the rules' benchmark: directives write (a planned job
+    the DAG ran but the ledger missed would read 'not run'), and its sums are theirs."""
+    jobs = pd.read_csv(smoke_tree / "results/smoke/report/cost.csv")
+    assert jobs["run"].all(), jobs[~jobs["run"]]
+    assert not jobs["stage"].str.startswith("not in this config").any()
+    files = sorted(str(p.relative_to(smoke_tree / "benchmarks/smoke")) for p in (smoke_tree / "benchmarks/smoke").rglob("*.tsv"))
+    assert sorted(jobs["job"]) == files
+    md = (smoke_tree / "results/smoke/report/cost.md").read_text()
+    assert "config hash" in md and "commit" in md
+    total = next(ln for ln in md.splitlines() if ln.startswith("| **total**")).split("|")
+    assert total[2].strip() == f"{len(files)} / {len(files)}"
+    assert float(total[4]) == pytest.approx(jobs["cpu_s"].sum() / 3600, abs=0.006)
 
 
 def test_ft4_stage_gives_table6_and_names_the_rigid_rotation(smoke_tree):

@@ -103,6 +103,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_settings(p)
     p.add_argument("--inputs", required=True, help="JSON: input name -> path (the rule's inputs)")
     p.add_argument("--out-dir", required=True)
+    p = sub.add_parser("cost", help="the cost ledger: the jobs' wall and CPU hours per stage (benchmark files)")
+    _add_settings(p)
+    p.add_argument("--out-md", required=True)
+    p.add_argument("--out-csv", required=True)
     p = sub.add_parser("snapshots", help="copy results into docs/measured/ with a stamp and a manifest")
     _add_settings(p)
     p.add_argument("--manifest", required=True)
@@ -249,6 +253,10 @@ def main(argv: list[str] | None = None) -> int:
             from shearcal.report.stage import build_report
 
             print(build_report(_settings(args, ws.report_settings), json.loads(args.inputs), Path(args.out_dir)))
+        elif args.command == "cost":
+            from shearcal.report.cost import write_cost
+
+            print(write_cost(_settings(args, ws.cost_settings), Path(args.out_md), Path(args.out_csv)))
         elif args.command == "snapshots":
             from shearcal.report.snapshots import write_snapshots
 

@@ -14,7 +14,10 @@ import json
 import os
 
 from shearcal.core.atomic import netcdf_is_readable
-from shearcal.core.config import ConfigError, calibration_run, hss_run_name, hss_runs_by_name, load_config, run_identity
+from shearcal.core.config import (
+    ConfigError, calibration_run, hss_run_name, hss_runs_by_name, load_config, network_runs, resolve_hss_run, run_identity,
+    study_run_names, sweep_runs, uses_recommended,
+)
 from shearcal.core.runner import PROGRESS_ENV, START_ATTEMPTS_ENV, START_TIMEOUT_ENV
 from shearcal.ft4.naming import (
     FT4_RUN_SOURCES, consolidation_name, consolidations_by_name, ft4_runs_by_name, wall_friction_runs,
@@ -197,9 +200,43 @@ def config_hash(config: dict) -> str:
     return hashlib.sha256(as_json(physics).encode()).hexdigest()[:12]
 
 
+def cost_plan(config: dict, bench_dir: str) -> dict:
+    """The report's cost ledger plan: stage -> the benchmark files (relative to ``bench_dir``) of
+    the jobs the config names, in the DAG's order. The calibration's sequential design, its E
+    report and the recommended-settings studies are checkpointed (their runs are known only at run
+    time): shearcal.report.cost lists their files as such."""
+    hss = lambda names: [f"hss/{n}.tsv" for n in names]  # noqa: E731 (benchmark: BENCH/hss/<run>.tsv)
+    stages = {"HSS runs (hss.runs)": hss(sorted({hss_run_name(resolve_hss_run(config, i))
+                                                 for i in range(len(config["hss"]["runs"]))}))}
+    for study in config.get("studies", {}):
+        if not uses_recommended(config, study):
+            stages[f"study {study}"] = hss(study_run_names(config, study))
+    if config.get("calibration"):
+        stages["sweep"] = hss(sorted({hss_run_name(r) for r in sweep_runs(config)}))
+    stages["networks"] = [f"networks/{n}.tsv" for n in sorted({hss_run_name(r) for r in network_runs(config)})]
+    if config.get("ft4") or config.get("wall_friction"):
+        stages["FT4 beds (fill, consolidation)"] = [f"ft4/consolidated/{n}.tsv" for n in sorted(consolidations_by_name(config))]
+        stages["FT4 runs (Table 6, Figs. 9-12)"] = [f"ft4/{n}.tsv" for n in sorted(ft4_runs_by_name(config))]
+        stages["FT4 cell-size study"] = ["ft4/cell_size.tsv"] if config.get("ft4") else []
+        stages["wall-friction runs (Table 8)"] = [f"ft4/{n}.tsv" for n in sorted(set(wall_friction_runs(config).values()))]
+    if config.get("benchmark"):
+        stages["engine benchmark"] = ["benchmark/engines.tsv"]
+    return {"bench_dir": bench_dir, "stages": {k: v for k, v in stages.items() if v}}
+
+
 def report_settings(config: dict) -> dict:
     return {"profile": config["profile"], "report": {"verdict_sigma": config["report"]["verdict_sigma"]},
             "plan": report_plan(config), "config_hash": config_hash(config)}
+
+
+def benchmark_dir(config: dict) -> str:
+    """Where the jobs' Snakemake benchmark files go (one tree per profile)."""
+    return f"benchmarks/{config['profile']}"
+
+
+def cost_settings(config: dict) -> dict:
+    return {"profile": config["profile"], "config_hash": config_hash(config),
+            "cost": cost_plan(config, benchmark_dir(config))}
 
 
 def as_json(settings: dict) -> str:

@@ -5,6 +5,7 @@
 # post-processing: never a cluster job
 localrules:
     reproduction_report,
+    cost_ledger,
     report,
     snapshots,
 
@@ -32,10 +33,34 @@ rule reproduction_report:
         "--out-dir {params.out_dir} > {log} 2>&1"
 
 
+rule cost_ledger:
+    """cost.md/.csv: the profile's jobs' wall and CPU hours per stage, from their benchmark files;
+    after every stage that runs LAMMPS (the report's, the checkpointed calibration's, the engine
+    benchmark), so that the sums are the whole DAG's."""
+    message:
+        "cost ledger"
+    input:
+        rules.reproduction_report.output.md,
+        rules.benchmarks.input,
+        rules.calibrate.input,
+        rules.studies.input,
+    output:
+        md=f"{RESULTS}/report/cost.md",
+        csv=f"{RESULTS}/report/cost.csv",
+    log:
+        f"{LOGS}/report/cost.log",
+    params:
+        settings=as_json(cost_settings(CFG)),
+    shell:
+        "python -m shearcal cost --settings {params.settings:q} --out-md {output.md} --out-csv {output.csv} "
+        "> {log} 2>&1"
+
+
 rule report:
-    """Stage target: the reproduction report (results/<profile>/report/)."""
+    """Stage target: the reproduction report (results/<profile>/report/) and the cost ledger."""
     input:
         rules.reproduction_report.output,
+        rules.cost_ledger.output,
 
 
 rule snapshots:

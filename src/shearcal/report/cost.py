@@ -1,0 +1,116 @@
+"""What a profile's runs cost on this machine: the jobs' Snakemake benchmark files (one TSV per
+job, its last line the job's last execution), summed per stage of the DAG.
+
+The stage plan (stage -> benchmark files, relative to the profile's benchmark directory) comes
+from the config (``shearcal.workflow_support.cost_plan``); a benchmark file in the directory that
+the plan does not name is an HSS run of a checkpointed stage (the calibration's sequential
+design, its E report, a study on the recommended settings) or of an earlier config, and is
+listed as such, never dropped."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+# Snakemake's benchmark columns used here: wall seconds, CPU seconds, peak resident memory [MB]
+COLUMNS = {"s": "wall_s", "cpu_time": "cpu_s", "max_rss": "max_rss_mb"}
+UNPLANNED_HSS = "HSS runs of checkpointed stages (calibration design, E report, recommended-settings studies)"
+
+
+def read_benchmark(path: str | Path) -> dict[str, float]:
+    """A job's wall, CPU and peak memory from its benchmark TSV (the last execution's line)."""
+    table = pd.read_csv(path, sep="\t", na_values=["-", "NA"])
+    if table.empty:
+        raise ValueError(f"{path}: benchmark file without a measurement")
+    last = table.iloc[-1]
+    return {new: float(last[old]) for old, new in COLUMNS.items()}
+
+
+def job_table(bench_dir: str | Path, stages: dict[str, list[str]]) -> pd.DataFrame:
+    """One row per planned or measured job: stage, job (benchmark file), run (measured or not),
+    wall_s, cpu_s, max_rss_mb. A job planned in several stages (shared runs) counts once, in the
+    first stage that names it."""
+    bench_dir = Path(bench_dir)
+    owner: dict[str, str] = {}
+    for stage, files in stages.items():
+        for f in files:
+            owner.setdefault(f, stage)
+    found = sorted(str(p.relative_to(bench_dir)) for p in bench_dir.rglob("*.tsv")) if bench_dir.is_dir() else []
+    for f in found:
+        if f not in owner:
+            owner[f] = UNPLANNED_HSS if f.startswith("hss/") else f"not in this config ({Path(f).parent}/)"
+    rows = []
+    for job, stage in owner.items():
+        path = bench_dir / job
+        measured = read_benchmark(path) if path.is_file() else dict.fromkeys(COLUMNS.values(), float("nan"))
+        rows.append({"stage": stage, "job": job, "run": path.is_file(), **measured})
+    return pd.DataFrame(rows, columns=["stage", "job", "run", *COLUMNS.values()])
+
+
+def stage_summary(jobs: pd.DataFrame, stage_order: list[str]) -> pd.DataFrame:
+    """Per stage (the plan's order, then the others): jobs run of planned, wall and CPU hours,
+    the largest job's wall and memory; a last row ``total``."""
+    grouped = jobs.groupby("stage", sort=False)
+    summary = pd.DataFrame({
+        "jobs_run": grouped["run"].sum().astype(int),
+        "jobs": grouped["run"].size(),
+        "wall_h": grouped["wall_s"].sum() / 3600.0,
+        "cpu_h": grouped["cpu_s"].sum() / 3600.0,
+        "longest_job_min": grouped["wall_s"].max() / 60.0,
+        "max_rss_mb": grouped["max_rss_mb"].max(),
+    })
+    order = [s for s in stage_order if s in summary.index] + [s for s in summary.index if s not in stage_order]
+    summary = summary.loc[order]
+    total = pd.DataFrame({"jobs_run": [summary["jobs_run"].sum()], "jobs": [summary["jobs"].sum()],
+                          "wall_h": [summary["wall_h"].sum()], "cpu_h": [summary["cpu_h"].sum()],
+                          "longest_job_min": [summary["longest_job_min"].max()],
+                          "max_rss_mb": [summary["max_rss_mb"].max()]}, index=["total"])
+    return pd.concat([summary, total])
+
+
+def _h(x: float) -> str:
+    return "-" if pd.isna(x) else f"{x:.2f}"
+
+
+def markdown(summary: pd.DataFrame) -> str:
+    """The stage table with what its sums mean."""
+    lines = ["| stage | jobs run / planned | wall [h] | CPU [h] | longest job [min] | peak RSS [MB] |",
+             "|---|---|---|---|---|---|"]
+    for stage, r in summary.iterrows():
+        name = f"**{stage}**" if stage == "total" else stage
+        lines.append(f"| {name} | {int(r.jobs_run)} / {int(r.jobs)} | {_h(r.wall_h)} | {_h(r.cpu_h)} | "
+                     f"{'-' if pd.isna(r.longest_job_min) else f'{r.longest_job_min:.1f}'} | "
+                     f"{'-' if pd.isna(r.max_rss_mb) else f'{r.max_rss_mb:.0f}'} |")
+    lines += ["", "From the jobs' Snakemake benchmark files (each job's last execution). When a LAMMPS job "
+              "takes every core (`--cores` equal to its ranks, as on the 2-core reference machine) the jobs "
+              "run one at a time, and the wall total is the wall time of those jobs in `snakemake all`; jobs without a benchmark file (tables, figures, the "
+              "report: seconds each) are left out. A job's wall includes any time it was paused; its "
+              "CPU time does not. A stage's jobs not run yet read in the first column."]
+    return "\n".join(lines) + "\n"
+
+
+def cost_section(settings: dict) -> tuple[str, pd.DataFrame]:
+    """(Markdown, per-stage table) for the report, from its settings' ``cost`` plan."""
+    plan = settings["cost"]
+    jobs = job_table(plan["bench_dir"], plan["stages"])
+    summary = stage_summary(jobs, list(plan["stages"]))
+    return markdown(summary), summary
+
+
+def write_cost(settings: dict, out_md: Path, out_csv: Path) -> str:
+    """cost.md (stamped) and cost.csv (one row per job) of the profile; return the Markdown."""
+    from shearcal.core import atomic
+    from shearcal.core.provenance import git_commit
+
+    plan = settings["cost"]
+    jobs = job_table(plan["bench_dir"], plan["stages"])
+    text, _ = cost_section(settings)
+    head = (f"# What the {settings['profile']} profile's jobs cost on this machine\n\n"
+            f"Generated by rule cost_ledger (shearcal.report.cost): commit {git_commit()}, profile "
+            f"{settings['profile']}, config hash {settings['config_hash']}; from {plan['bench_dir']}/.\n\n")
+    text = head + text
+    atomic.write_text(out_md, text)
+    with atomic.atomic_path(out_csv, suffix=".csv") as tmp:
+        jobs.to_csv(tmp, index=False, float_format="%.3f")
+    return text

@@ -1,0 +1,62 @@
+"""The cost ledger sums the jobs' own benchmark files per stage, shared jobs once, nothing dropped."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from shearcal.core.config import load_config
+from shearcal.report.cost import UNPLANNED_HSS, job_table, read_benchmark, stage_summary
+from shearcal.workflow_support import cost_plan
+
+HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+
+
+def _bench(path, *rows):
+    """A Snakemake benchmark file: one line per execution (wall s, max_rss MB, cpu s)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(HEADER + "".join(f"{s}\t0:00:00\t{rss}\t1\t1\t1\t0\t0\t100\t{cpu}\n" for s, rss, cpu in rows))
+
+
+def test_a_job_is_its_last_execution(tmp_path):
+    _bench(tmp_path / "a.tsv", (10.0, 100.0, 19.0), (20.0, 150.0, 39.5))
+    assert read_benchmark(tmp_path / "a.tsv") == {"wall_s": 20.0, "cpu_s": 39.5, "max_rss_mb": 150.0}
+    (tmp_path / "empty.tsv").write_text(HEADER)
+    with pytest.raises(ValueError, match="without a measurement"):
+        read_benchmark(tmp_path / "empty.tsv")
+
+
+def test_stages_sum_their_jobs_shared_once_and_the_unplanned_are_named(tmp_path):
+    _bench(tmp_path / "hss/r1.tsv", (3600.0, 100.0, 7000.0))
+    _bench(tmp_path / "hss/r2.tsv", (1800.0, 120.0, 3500.0))
+    _bench(tmp_path / "hss/design7.tsv", (900.0, 90.0, 1700.0))  # a checkpointed stage's run
+    _bench(tmp_path / "ft4/old.tsv", (60.0, 300.0, 110.0))  # an FT4 run of another config
+    stages = {"study a": ["hss/r1.tsv", "hss/r2.tsv"], "study b": ["hss/r2.tsv", "hss/r3.tsv"]}
+    jobs = job_table(tmp_path, stages)
+    assert dict(zip(jobs.job, jobs.stage)) == {"hss/r1.tsv": "study a", "hss/r2.tsv": "study a",
+                                               "hss/r3.tsv": "study b", "hss/design7.tsv": UNPLANNED_HSS,
+                                               "ft4/old.tsv": "not in this config (ft4/)"}
+    summary = stage_summary(jobs, list(stages))
+    # the plan's stages in its order, then the others, then the total
+    assert list(summary.index) == ["study a", "study b", "not in this config (ft4/)", UNPLANNED_HSS, "total"]
+    a, b, total = summary.loc["study a"], summary.loc["study b"], summary.loc["total"]
+    assert (a.jobs_run, a.jobs) == (2, 2) and a.wall_h == pytest.approx(1.5) and a.cpu_h == pytest.approx(10500 / 3600)
+    assert a.longest_job_min == pytest.approx(60.0) and a.max_rss_mb == 120.0
+    assert (b.jobs_run, b.jobs) == (0, 1) and b.wall_h == 0.0 and math.isnan(b.longest_job_min)  # r3: not run
+    assert (total.jobs_run, total.jobs) == (4, 5)
+    assert total.wall_h == pytest.approx((3600 + 1800 + 900 + 60) / 3600)
+    assert total.cpu_h == pytest.approx((7000 + 3500 + 1700 + 110) / 3600) and total.max_rss_mb == 300.0
+
+
+def test_the_plan_names_every_configured_job_once_per_stage():
+    cfg = load_config("config/smoke.yaml")
+    plan = cost_plan(cfg, "benchmarks/smoke")
+    stages = plan["stages"]
+    assert plan["bench_dir"] == "benchmarks/smoke"
+    assert all(len(files) == len(set(files)) for files in stages.values())
+    assert "sweep" in stages and all(f.startswith("hss/") and f.endswith(".tsv") for f in stages["sweep"])
+    assert stages["engine benchmark"] == ["benchmark/engines.tsv"]
+    assert any(f.startswith("ft4/consolidated/") for f in stages["FT4 beds (fill, consolidation)"])
+    # a stage with no job in this config is not listed
+    assert all(stages.values())
