@@ -53,7 +53,7 @@ smoke: setup
 
 # docs/measured/<profile>_*: the report.snapshot_files of results/<profile>/, stamped (rule snapshots);
 # builds whatever is missing first. PROFILE_ARGS: e.g. --configfile config/smoke.yaml;
-# ONLY="ft4_table6.md wall_friction_table8.md": just those (the stages that have run); the
+# ONLY="table6.md table8.md": just those (the stages that have run); the
 # manifest keeps the other files' lines
 comma := ,
 snapshots: setup

@@ -159,24 +159,24 @@ report:                         # the reproduction report (rule report) and docs
   snapshot_files:              # docs/measured/default_<name> <- results/default/<path> (make snapshots)
     reproduction.md: report/reproduction.md
     cost.md: report/cost.md               # the jobs' wall and CPU hours per stage (benchmark files)
-    ft4_table6.md: ft4/table6.md          # the FT4 stage's own table: every run, the torque budget, costs
+    table6.md: ft4/table6.md              # the FT4 stage's Table 6: every run, the torque budget, costs
     ft4_figure9.png: ft4/figure9.png
     ft4_figure10.png: ft4/figure10.png
     ft4_figure11.png: ft4/figure11.png
     ft4_figure12.png: ft4/figure12.png
     ft4_cell_size.md: ft4/cell_size/table.md   # the local method's cell size
     ft4_cell_size.png: ft4/cell_size/figure.png
-    wall_friction_table8.md: wall_friction/table8.md
+    table8.md: wall_friction/table8.md    # the wall-friction stage's Table 8, mu_w's effect on mu_r
     wall_friction_figure13.png: wall_friction/figure13.png
-    table3.md: report/table3.md
-    table4.md: report/table4.md
-    table5.md: report/table5.md
-    table6.md: report/table6.md
-    table7.md: report/table7.md
-    table8.md: report/table8.md
+    report_table3.md: report/table3.md
+    report_table4.md: report/table4.md
+    report_table5.md: report/table5.md
+    report_table6.md: report/table6.md
+    report_table7.md: report/table7.md
+    report_table8.md: report/table8.md
     report_items.csv: report/items.csv
     figure8.png: report/figure8.png
-    figure9_hss.png: report/figure9.png
+    report_figure9.png: report/figure9.png   # the HSS and the cell halves on one axes
     networks_fabric.md: networks/fabric.md
     hss_summary.md: hss/summary.md
     engines.csv: benchmark/engines.csv

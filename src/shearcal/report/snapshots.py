@@ -44,7 +44,9 @@ def write_snapshots(profile: str, config_hash: str, files: dict[str, str], sourc
                      "sha256": hashlib.sha256(out.read_bytes()).hexdigest()[:16]})
     for r in rows:
         r.update(commit=commit[:12], config_hash=config_hash)
-    kept = [r for r in read_manifest(manifest) if r["file"] not in {n["file"] for n in rows}]
+    # the other copies' lines stay while their files do (a renamed or dropped snapshot's line goes)
+    kept = [r for r in read_manifest(manifest)
+            if r["file"] not in {n["file"] for n in rows} and (Path(manifest).parent / r["file"]).exists()]
     lines = [f"# docs/measured: {profile} profile snapshots", "",
              "Written by `make snapshots` (rule snapshots), a line per copy with the commit and config hash "
              "it was made at (a partial run, report.snapshot_only, keeps the others' lines). Do not edit: "
