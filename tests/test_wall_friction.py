@@ -175,8 +175,12 @@ def test_table8_shows_the_rigid_run_by_name_with_no_number(study):
     row = next(ln for ln in md.splitlines() if ln.startswith("| 0.05 | paper |"))
     cells = [c.strip() for c in row.split("|")[1:-1]]
     assert cells[2].startswith("failed")  # the paper's own failure
-    assert cells[3] == "-" and cells[4] == "-"  # no mu* of ours
-    assert "**rigid_rotation**" in cells[5] and "0.970 / 0.950 (0.8)" == cells[6]
+    assert cells[3] == "-" and cells[4] == "-" and cells[5] == "-"  # no mu* of ours (nor at the paper's cell)
+    assert "**rigid_rotation**" in cells[6] and "0.970 / 0.950 (0.8)" == cells[7]
+    # an ok run without its snapshots says so where its mu* at the paper's cell would be
+    ok_row = [c.strip() for c in next(ln for ln in md.splitlines() if ln.startswith("| 0.10 | paper |")).split("|")[1:-1]]
+    assert ok_row[3].startswith("0.480") and ok_row[4].startswith("no snapshots to re-read")
+    assert str(ds["mu_star_local_paper_cell_status"].sel(loading="paper", mu_w=0.05).values) == "run rigid_rotation"
     assert "0.478 +- 0.051" in md and "0.125" in md
     assert out["fig"].stat().st_size > 0
     # the report reads it as the contract says: the 0.05 row is a failure, not a number

@@ -39,6 +39,11 @@ def test_smoke_wall_friction_study_end_to_end(wall_tree):
     assert np.isfinite(ok).all() and (0.1 < ok).all() and (ok < 1.0).all()
     assert float(ds["mu_star"].sel(mu_w=0.3)) == float(ds["mu_star_local"].sel(mu_w=0.3, loading="paper"))
     assert np.isfinite(ds["shear_zone_stress_ratio"].values).all()
+    # the paper's 3.2 d_p cell is taller than the smoke's 2 d_p shear zone: no number, and why
+    assert ds.attrs["paper_cell_dp"] == 3.2
+    assert np.isnan(ds["mu_star_local_paper_cell"]).all()
+    assert list(ds["mu_star_local_paper_cell_status"].sel(mu_w=0.0).values) == ["run rigid_rotation"] * 2
+    assert all(s.startswith("no cell centre in the shear zone") for s in ds["mu_star_local_paper_cell_status"].sel(mu_w=0.3).values)
     md = (out / "table8.md").read_text()
     assert "**rigid_rotation**" in md and "rigid_fraction" in md
     assert (out / "figure13.png").stat().st_size > 0

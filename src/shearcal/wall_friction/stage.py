@@ -38,6 +38,7 @@ import yaml  # noqa: E402
 
 from shearcal.core import atomic  # noqa: E402
 from shearcal.core.provenance import provenance_attrs  # noqa: E402
+from shearcal.ft4.cell_size import OK as CELL_OK, run_cell_sizes  # noqa: E402
 from shearcal.ft4.geometry import cell_geometry  # noqa: E402
 
 METHODS = {"local": "local method (<tau_theta_z>/<P_local>, radial mean beyond R_i; the paper's Table 8)",
@@ -61,6 +62,9 @@ class WallRun:
     stress_ratio: np.ndarray  # <sigma_zz>(rho) / sigma_zz(base) [1]
     base_stress: float  # Pa
     blade_root_rho_star: float
+    # the local method re-read at the paper's coarse-graining cell (its Table 8 was read with it)
+    paper_cell: tuple[float, float] = (math.nan, math.nan)
+    paper_cell_status: str = "not read"
 
     def value(self, key: str) -> float:
         """A mu* attribute, NaN unless the run is ok (a failed state never becomes a number)."""
@@ -112,6 +116,21 @@ def read_run(path: Path, loading: str, mu_w: float) -> WallRun:
     return WallRun(loading=loading, mu_w=mu_w, name=a["run_name"], status=a["status"], reason=a.get("status_reason", ""),
                    attrs=a, rho_star=rho_star, stress_ratio=ratio, base_stress=sigma,
                    blade_root_rho_star=g.blade_root_radius / g.cup_radius)
+
+
+def at_paper_cell(path: Path, run: WallRun, cell_dp: float) -> tuple[tuple[float, float], str]:
+    """((mu*, SE), status) of the local method of an ok run re-read at ``cell_dp`` cells (its
+    snapshots, no new simulation: shearcal.ft4.cell_size). A run that is not ok, or a cell with
+    no centre in the shear zone, gives NaN and says why."""
+    if run.status != "ok":
+        return (math.nan, math.nan), f"run {run.status}"
+    if not (Path(path).parent / "work").is_dir():
+        return (math.nan, math.nan), "no snapshots to re-read (the run's work/ is gone)"
+    one = run_cell_sizes(path, [cell_dp]).isel(cell_size_dp=0)
+    status = str(one["status"].values)
+    if status != CELL_OK:
+        return (math.nan, math.nan), status
+    return (float(one["mu_star_local"]), float(one["mu_star_local_sem"])), CELL_OK
 
 
 def slope(x, y, se) -> tuple[float, float, int]:
@@ -198,6 +217,13 @@ def paper_sensitivity(paper: list[dict], cal: dict, mu_w_uncertainty: float) -> 
             "mu_r_shift_se": abs(b_se * mu_w_uncertainty / s_r) if math.isfinite(shift) else math.nan}
 
 
+def _grid(study: dict, runs: list[WallRun], fn) -> np.ndarray:
+    """fn(run) on (loading, mu_w) in the study's order; NaN where a run is missing."""
+    by = {(r.loading, r.mu_w): r for r in runs}
+    return np.array([[fn(by[(ld, float(m))]) if (ld, float(m)) in by else math.nan for m in study["mu_w"]]
+                     for ld in study["loadings"]], dtype=float)
+
+
 def table8_dataset(study: dict, runs: list[WallRun], sens: list[dict], cal: dict) -> xr.Dataset:
     mu_w = [float(m) for m in study["mu_w"]]
     loadings = list(study["loadings"])
@@ -271,7 +297,8 @@ def _pm(v, se, nd=3) -> str:
     return "" if not math.isfinite(v) else f"{v:.{nd}f} +- {se:.{nd}f}" if math.isfinite(se) else f"{v:.{nd}f}"
 
 
-def table8_markdown(study: dict, runs: list[WallRun], paper: list[dict], sens: list[dict], cal: dict) -> str:
+def table8_markdown(study: dict, runs: list[WallRun], paper: list[dict], sens: list[dict], cal: dict,
+                    paper_cell_dp: float = math.nan) -> str:
     by = {(r.loading, r.mu_w): r for r in runs}
     ref = {round(float(e["mu_w"]), 6): e for e in paper}
     mu, mu_r = study["pair"]
@@ -280,8 +307,12 @@ def table8_markdown(study: dict, runs: list[WallRun], paper: list[dict], sens: l
              "radial mean beyond R_i): the paper's 0.478 +- 0.051 at mu_w = 0.10 is its Table 6 local value at "
              "(0.45, 0.15) (its torque method: 0.418). The torque method (eqs 30-32, sigma from the servo wall: the "
              "base in the paper's scheme, the head in the instrument's) is carried beside it. A run that is not ok "
-             "carries no mu*: its state and criterion are shown instead.", ""]
-    head = ("| mu_w | loading | paper mu* | ours mu* (local) | ours mu* (torque) | status | bed co-rotation near / far "
+             "carries no mu*: its state and criterion are shown instead. The paper read its local method with "
+             f"{paper_cell_dp:g} d_p cells; ours uses the cells the cell-size study converged at "
+             "(ft4.defaults.coarse_graining_cell_dp), and the same snapshots re-read at the paper's cell are "
+             "beside it (what the paper's cell reads in this cup).", ""]
+    head = (f"| mu_w | loading | paper mu* | ours mu* (local) | ours mu* (local, the paper's {paper_cell_dp:g} d_p cells) | "
+            "ours mu* (torque) | status | bed co-rotation near / far "
             "(rigid at >=) | <sigma_zz>/sigma_zz(base) shear zone | cup wall load / base | sigma_head/sigma_base | CPU [h] | run |")
     lines += [head, "|" + "---|" * (head.count("|") - 1)]
     for loading in study["loadings"]:
@@ -291,14 +322,15 @@ def table8_markdown(study: dict, runs: list[WallRun], paper: list[dict], sens: l
             paper_text = (_pm(float(e["mu_star"]), float(e.get("mu_star_pm", math.nan))) if e.get("mu_star") is not None
                           else (e.get("note", "failed") if e else "(not in the paper)")) if loading == "paper" else ""
             if r is None:
-                lines.append(f"| {m:.2f} | {loading} | {paper_text} | | | not run | | | | | | |")
+                lines.append(f"| {m:.2f} | {loading} | {paper_text} | | | | not run | | | | | | |")
                 continue
             status = r.status if r.status == "ok" else f"**{r.status}** ({r.reason})"
             rigid = r.number("flow_criterion_rigid_fraction")
             corot = f"{_f(r.number('flow_corotation_near'))} / {_f(r.number('flow_corotation_far'))}" + (
                 f" ({rigid:g})" if math.isfinite(rigid) else "")
             lines.append(
-                f"| {m:.2f} | {loading} | {paper_text} | {_pm(*r.mu_star['local']) or '-'} | {_pm(*r.mu_star['torque']) or '-'} | "
+                f"| {m:.2f} | {loading} | {paper_text} | {_pm(*r.mu_star['local']) or '-'} | {_pm(*r.paper_cell) or ('-' if r.status != 'ok' else r.paper_cell_status)} | "
+                f"{_pm(*r.mu_star['torque']) or '-'} | "
                 f"{status} | {corot} | {_f(r.shear_zone_stress_ratio)} | {_f(r.number('cup_wall_load_fraction'))} | "
                 f"{_f(r.number('head_to_base_stress_ratio'))} | {_f(r.number('cpu_time_s') / 3600.0, 3)} | {r.name} |")
     cpu = sum(r.number("cpu_time_s") for r in runs if math.isfinite(r.number("cpu_time_s")))
@@ -363,16 +395,29 @@ def write_table8(settings: dict, runs: list[Path], paper_yaml: Path, calibration
         raise ValueError(f"{len(runs)} run files for {len(settings['runs'])} runs of the study")
     by_name = {Path(p).parent.name: Path(p) for p in runs}
     rows = [read_run(by_name[r["name"]], r["loading"], float(r["mu_w"])) for r in settings["runs"]]
+    paper = yaml.safe_load(Path(paper_yaml).read_text())
+    paper_cell_dp = float(paper["ft4_simulations"]["coarse_graining_cell_chosen_dp"])
+    for spec, row in zip(settings["runs"], rows):
+        row.paper_cell, row.paper_cell_status = at_paper_cell(by_name[spec["name"]], row, paper_cell_dp)
+    paper = paper.get("table8_wall_friction", [])
     cal = calibration_slope(calibration_nc if study.get("calibration_sensitivity", True) else None)
     sens = sensitivity(rows, list(study["loadings"]), cal, float(study["mu_w_uncertainty"]))
-    paper = yaml.safe_load(Path(paper_yaml).read_text()).get("table8_wall_friction", [])
     ds = table8_dataset(study, rows, sens, cal)
+    ds["mu_star_local_paper_cell"] = (("loading", "mu_w"), _grid(study, rows, lambda r: r.paper_cell[0]),
+                                      {"units": "1", "long_name": f"local method mu* re-read at the paper's {paper_cell_dp:g} d_p cells"})
+    ds["mu_star_local_paper_cell_sem"] = (("loading", "mu_w"), _grid(study, rows, lambda r: r.paper_cell[1]),
+                                          {"units": "1", "long_name": "standard error of mu_star_local_paper_cell (blocked)"})
+    by = {(r.loading, r.mu_w): r for r in rows}
+    ds["mu_star_local_paper_cell_status"] = (("loading", "mu_w"), np.array(
+        [[by[(ld, float(m))].paper_cell_status if (ld, float(m)) in by else "not run" for m in study["mu_w"]]
+         for ld in study["loadings"]], dtype=object), {"long_name": "'ok' or why mu_star_local_paper_cell has no number"})
+    ds.attrs["paper_cell_dp"] = paper_cell_dp
     # the same sensitivity from the paper's own Table 8 (its 800k cell, local method, base servo)
     ref = paper_sensitivity(paper, cal, float(study["mu_w_uncertainty"]))
     sens = sens + [ref]
     ds.attrs.update({"paper_table8_dmu_star_dmu_w": ref["dmu_star_dmu_w"], "paper_table8_dmu_star_dmu_w_se": ref["dmu_star_dmu_w_se"],
                      "paper_table8_mu_r_shift": ref["mu_r_shift"], "paper_table8_mu_r_shift_se": ref["mu_r_shift_se"]})
     atomic.write_netcdf(ds, out_nc)
-    atomic.write_text(out_md, table8_markdown(study, rows, paper, sens, cal))
+    atomic.write_text(out_md, table8_markdown(study, rows, paper, sens, cal, paper_cell_dp))
     figure13(study, rows, out_fig13)
     return ds
