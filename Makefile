@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.shearcal-installed
 PLUGIN := $(VENV)/lib/shearcal/shearcal_granular.so
 CORES  ?= 2
 
-.PHONY: setup all test test-slurm-faults smoke lint snapshots clean-results slurm-deps
+.PHONY: setup all test test-slurm-faults smoke lint snapshots html-report clean-results slurm-deps
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -65,3 +65,9 @@ lint: setup
 
 clean-results:
 	rm -rf results logs benchmarks
+
+# Snakemake's HTML report of a profile's results (every figure with its caption, the runs'
+# provenance): after `make all`; PROFILE_ARGS as for snapshots, HTML: where it goes
+HTML ?= results/default/report/report.html
+html-report: setup
+	$(VENV)/bin/snakemake --report $(HTML) $(PROFILE_ARGS)
