@@ -455,7 +455,9 @@ def build_report(settings: dict, inputs: dict, out_dir: Path) -> str:
     lines = [f"# Reproduction of Angus et al. (2020): {settings['profile']} profile", "",
              stamp, "",
              "Every table and figure of the paper's results (Tables 3-8, Figs. 7-13), ours beside the paper's. "
-             "An item whose stage is not part of this profile reads **not run**.", "",
+             "An item whose stage is not part of this profile reads **not run**. What each stage's runs cost "
+             "on this machine (wall and CPU hours, from the jobs' benchmark files) is in `cost.md` beside this file "
+             "(rule cost_ledger).", "",
              "| item | status | verdicts | file |", "|---|---|---|---|"]
     for it in items:
         lines.append(f"| {it['item']} | {it['status']} | {it['verdicts']} | {it['file']} |")
