@@ -188,6 +188,18 @@ def test_table8_shows_the_rigid_run_by_name_with_no_number(study):
                            {"wall_friction": True}, 1.0)
     assert report.rows[0][2] == "rigid_rotation" and report.rows[0][4] == "failed"
     assert report.rows[1][2].startswith("0.480")
+    assert report.rows[1][5] == "-"  # no snapshots here: no value at the paper's cell, and no verdict for it
+    # with values at the paper's cell, each gets its own verdict against the paper's +-
+    ds = xr.open_dataset(out["nc"]).load()
+    cell = ds["mu_star_local_paper_cell"].copy()
+    cell.loc[{"loading": "paper"}] = [np.nan, 0.47, 0.40, 0.39]  # 0.10: -0.008 (+-0.051); 0.15: -0.03 (+-0.015)
+    ds["mu_star_local_paper_cell"] = cell
+    ds["mu_star_local_paper_cell_sem"] = xr.full_like(cell, 0.005)
+    ds.to_netcdf(tmp / "table8_cell.nc")
+    report = report_table8(yaml.safe_load(PAPER_TABLES.read_text()), {"wall_table8": str(tmp / "table8_cell.nc")},
+                           {"wall_friction": True}, 1.0)
+    assert [r[5] for r in report.rows] == ["-", "0.470 +- 0.005", "0.400 +- 0.005", "0.390 +- 0.005"]
+    assert [r[7] for r in report.rows] == ["", "within", "outside", "within"]
 
 
 def test_calibration_slope_from_the_attribute_or_the_emulator(tmp_path):

@@ -295,9 +295,11 @@ def table7(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
 
 
 def table8(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
-    t = Table(8, ["mu_w", "paper mu*", "ours mu*", "z", "verdict", "note"],
+    t = Table(8, ["mu_w", "paper mu*", "ours mu*", "z", "verdict", "ours at the paper's cell", "z", "verdict", "note"],
               note="Ours: the wall-friction stage's results/<profile>/wall_friction/table8.nc (mu_star, mu_star_sem, "
-                   "status on dimension mu_w).")
+                   "status on dimension mu_w). 'At the paper's cell': the same runs' local method re-read with the "
+                   "paper's coarse-graining cell (mu_star_local_paper_cell; its cell size resolves this cup less "
+                   "well than ours, see the FT4 cell-size study), the like-for-like comparison with its values.")
     ds = None
     if plan.get("wall_friction") and "wall_table8" in inputs:
         with xr.open_dataset(inputs["wall_table8"]) as src:
@@ -305,19 +307,29 @@ def table8(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
     else:
         t.status = "the wall-friction stage is not in this profile (no wall_friction section in its config)"
     for e in paper["table8_wall_friction"]:
-        val = se = float("nan")
+        val = se = cell_val = cell_se = float("nan")
         status = NOT_RUN
         if ds is not None:
             sel = ds.where(abs(ds["mu_w"] - e["mu_w"]) < 1e-9, drop=True)
             if sel.sizes.get("mu_w", 0):
                 val, se = float(sel["mu_star"].values[0]), float(sel["mu_star_sem"].values[0])
                 status = str(sel["status"].values[0]) if "status" in sel else "ok"
+                if "mu_star_local_paper_cell" in sel:
+                    at = sel.sel(loading=ds.attrs.get("mu_star_loading", "paper"))
+                    cell_val = float(at["mu_star_local_paper_cell"].values[0])
+                    cell_se = float(at["mu_star_local_paper_cell_sem"].values[0])
         c = verdict(val, se, e.get("mu_star"), e.get("mu_star_pm"), sigma, status)
-        t.add([f"{e['mu_w']:.2f}", _pm(e.get("mu_star") if e.get("mu_star") is not None else float("nan"),
+        row = [f"{e['mu_w']:.2f}", _pm(e.get("mu_star") if e.get("mu_star") is not None else float("nan"),
                                        e.get("mu_star_pm", float("nan"))) or "failed in the paper",
                # a run that did not shear shows its state by name (rigid_rotation, head_slip), never a number
                _pm(c.ours, c.ours_se) or (status if status not in ("ok", NOT_RUN) else c.verdict)]
-              + t.cell(f"mu_w {e['mu_w']}", c) + [e.get("note", "")])
+        row += t.cell(f"mu_w {e['mu_w']}", c)
+        if status == "ok" and math.isfinite(cell_val):
+            cc = verdict(cell_val, cell_se, e.get("mu_star"), e.get("mu_star_pm"), sigma, status)
+            row += [_pm(cc.ours, cc.ours_se)] + t.cell(f"mu_w {e['mu_w']} (paper's cell)", cc)
+        else:
+            row += ["-", "", ""]
+        t.add(row + [e.get("note", "")])
     # our mu_w values the paper did not run: shown too, so a study that ran never reads "not run"
     if ds is not None:
         paper_mu_w = [e["mu_w"] for e in paper["table8_wall_friction"]]
@@ -329,7 +341,7 @@ def table8(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
             c = verdict(float(ds["mu_star"].values[k]), float(ds["mu_star_sem"].values[k]), None, None, sigma, status)
             t.add([f"{mu_w:.2f}", "no paper row",
                    _pm(c.ours, c.ours_se) or (status if status not in ("ok", NOT_RUN) else c.verdict)]
-                  + t.cell(f"mu_w {mu_w}", c) + [""])
+                  + t.cell(f"mu_w {mu_w}", c) + ["-", "", "", ""])
     return t
 
 
