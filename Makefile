@@ -54,7 +54,7 @@ smoke: setup
 # docs/measured/<profile>_*: the report.snapshot_files of results/<profile>/, stamped (rule snapshots);
 # builds whatever is missing first. PROFILE_ARGS: e.g. --configfile config/smoke.yaml;
 # ONLY="table6.md table8.md": just those (the stages that have run); the
-# manifest keeps the other files' lines
+# manifest keeps the other copies' lines while their files exist
 comma := ,
 snapshots: setup
 	$(VENV)/bin/snakemake --cores $(CORES) snapshots --forcerun snapshots $(PROFILE_ARGS) \
