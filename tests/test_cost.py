@@ -33,7 +33,8 @@ def test_stages_sum_their_jobs_shared_once_and_the_unplanned_are_named(tmp_path)
     _bench(tmp_path / "hss/design7.tsv", (900.0, 90.0, 1700.0))  # a checkpointed stage's run
     _bench(tmp_path / "ft4/old.tsv", (60.0, 300.0, 110.0))  # an FT4 run of another config
     stages = {"study a": ["hss/r1.tsv", "hss/r2.tsv"], "study b": ["hss/r2.tsv", "hss/r3.tsv"]}
-    jobs = job_table(tmp_path, stages)
+    estimates = {"hss/r1.tsv": 1.0, "hss/r3.tsv": 0.25}  # the sizing model's core-hours (r2: none)
+    jobs = job_table(tmp_path, stages, estimates)
     assert dict(zip(jobs.job, jobs.stage)) == {"hss/r1.tsv": "study a", "hss/r2.tsv": "study a",
                                                "hss/r3.tsv": "study b", "hss/design7.tsv": UNPLANNED_HSS,
                                                "ft4/old.tsv": "not in this config (ft4/)"}
@@ -44,6 +45,11 @@ def test_stages_sum_their_jobs_shared_once_and_the_unplanned_are_named(tmp_path)
     assert (a.jobs_run, a.jobs) == (2, 2) and a.wall_h == pytest.approx(1.5) and a.cpu_h == pytest.approx(10500 / 3600)
     assert a.longest_job_min == pytest.approx(60.0) and a.max_rss_mb == 120.0
     assert (b.jobs_run, b.jobs) == (0, 1) and b.wall_h == 0.0 and math.isnan(b.longest_job_min)  # r3: not run
+    # the sizing estimate beside the CPU hours of the same jobs (r1 only: r2 has none), and of the jobs left
+    assert a.estimate_run_h == pytest.approx(1.0) and a.cpu_estimated_h == pytest.approx(7000 / 3600)
+    assert math.isnan(a.estimate_left_h) and b.estimate_left_h == pytest.approx(0.25) and math.isnan(b.estimate_run_h)
+    assert math.isnan(summary.loc[UNPLANNED_HSS].estimate_run_h)
+    assert (total.estimate_run_h, total.estimate_left_h) == (pytest.approx(1.0), pytest.approx(0.25))
     assert (total.jobs_run, total.jobs) == (4, 5)
     assert total.wall_h == pytest.approx((3600 + 1800 + 900 + 60) / 3600)
     assert total.cpu_h == pytest.approx((7000 + 3500 + 1700 + 110) / 3600) and total.max_rss_mb == 300.0
@@ -60,3 +66,9 @@ def test_the_plan_names_every_configured_job_once_per_stage():
     assert any(f.startswith("ft4/consolidated/") for f in stages["FT4 beds (fill, consolidation)"])
     # a stage with no job in this config is not listed
     assert all(stages.values())
+    # every statically planned HSS and FT4 job has the sizing model's estimate, and nothing else does
+    est = plan["estimates"]
+    for stage in ("sweep", "FT4 beds (fill, consolidation)", "FT4 runs (Table 6, Figs. 9-12)"):
+        assert all(est[f] > 0 for f in stages[stage]), stage
+    assert not set(est) - {f for files in stages.values() for f in files}
+    assert not any(f in est for f in stages["networks"] + stages["engine benchmark"])

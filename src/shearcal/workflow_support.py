@@ -221,7 +221,24 @@ def cost_plan(config: dict, bench_dir: str) -> dict:
         stages["wall-friction runs (Table 8)"] = [f"ft4/{n}.tsv" for n in sorted(set(wall_friction_runs(config).values()))]
     if config.get("benchmark"):
         stages["engine benchmark"] = ["benchmark/engines.tsv"]
-    return {"bench_dir": bench_dir, "stages": {k: v for k, v in stages.items() if v}}
+    return {"bench_dir": bench_dir, "stages": {k: v for k, v in stages.items() if v},
+            "estimates": sizing_estimates(config)}
+
+
+def sizing_estimates(config: dict) -> dict[str, float]:
+    """Benchmark file -> the sizing model's core-hours of that job (shearcal.hss.sizing: the
+    config's cluster rates, as for a cluster's requested runtimes), for every statically planned
+    HSS run and FT4 job; the ledger sets them beside what the jobs took (FT4 beds: the bound)."""
+    from shearcal.hss.setup import hss_job_size
+    from shearcal.hss.sizing import ft4_stage_jobs, stage_runs
+
+    out = {f"hss/{name}.tsv": hss_job_size(config, run).core_hours
+           for stage, runs in stage_runs(config).items() if not stage.startswith("calibrate") for name, run in runs}
+    jobs = ft4_stage_jobs(config)
+    for stage, sizes in jobs.items():
+        sub = "ft4/consolidated" if stage.startswith("ft4: consolidations") else "ft4"
+        out.update({f"{sub}/{name}.tsv": size.core_hours for name, size in sizes})
+    return out
 
 
 def report_settings(config: dict) -> dict:

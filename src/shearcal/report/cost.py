@@ -27,10 +27,10 @@ def read_benchmark(path: str | Path) -> dict[str, float]:
     return {new: float(last[old]) for old, new in COLUMNS.items()}
 
 
-def job_table(bench_dir: str | Path, stages: dict[str, list[str]]) -> pd.DataFrame:
+def job_table(bench_dir: str | Path, stages: dict[str, list[str]], estimates: dict[str, float] | None = None) -> pd.DataFrame:
     """One row per planned or measured job: stage, job (benchmark file), run (measured or not),
-    wall_s, cpu_s, max_rss_mb. A job planned in several stages (shared runs) counts once, in the
-    first stage that names it."""
+    wall_s, cpu_s, max_rss_mb and the sizing model's estimate_core_h (NaN without one). A job
+    planned in several stages (shared runs) counts once, in the first stage that names it."""
     bench_dir = Path(bench_dir)
     owner: dict[str, str] = {}
     for stage, files in stages.items():
@@ -44,13 +44,17 @@ def job_table(bench_dir: str | Path, stages: dict[str, list[str]]) -> pd.DataFra
     for job, stage in owner.items():
         path = bench_dir / job
         measured = read_benchmark(path) if path.is_file() else dict.fromkeys(COLUMNS.values(), float("nan"))
-        rows.append({"stage": stage, "job": job, "run": path.is_file(), **measured})
-    return pd.DataFrame(rows, columns=["stage", "job", "run", *COLUMNS.values()])
+        rows.append({"stage": stage, "job": job, "run": path.is_file(), **measured,
+                     "estimate_core_h": float((estimates or {}).get(job, float("nan")))})
+    return pd.DataFrame(rows, columns=["stage", "job", "run", *COLUMNS.values(), "estimate_core_h"])
 
 
 def stage_summary(jobs: pd.DataFrame, stage_order: list[str]) -> pd.DataFrame:
     """Per stage (the plan's order, then the others): jobs run of planned, wall and CPU hours,
     the largest job's wall and memory; a last row ``total``."""
+    jobs = jobs.assign(estimate_run=jobs["estimate_core_h"].where(jobs["run"]),
+                       estimate_left=jobs["estimate_core_h"].where(~jobs["run"]),
+                       cpu_estimated=jobs["cpu_s"].where(jobs["estimate_core_h"].notna()))
     grouped = jobs.groupby("stage", sort=False)
     summary = pd.DataFrame({
         "jobs_run": grouped["run"].sum().astype(int),
@@ -59,13 +63,19 @@ def stage_summary(jobs: pd.DataFrame, stage_order: list[str]) -> pd.DataFrame:
         "cpu_h": grouped["cpu_s"].sum() / 3600.0,
         "longest_job_min": grouped["wall_s"].max() / 60.0,
         "max_rss_mb": grouped["max_rss_mb"].max(),
+        # the sizing model: its core-hours for the jobs run (beside their CPU hours) and those left
+        "estimate_run_h": grouped["estimate_run"].sum(min_count=1),
+        "cpu_estimated_h": grouped["cpu_estimated"].sum(min_count=1) / 3600.0,
+        "estimate_left_h": grouped["estimate_left"].sum(min_count=1),
     })
     order = [s for s in stage_order if s in summary.index] + [s for s in summary.index if s not in stage_order]
     summary = summary.loc[order]
     total = pd.DataFrame({"jobs_run": [summary["jobs_run"].sum()], "jobs": [summary["jobs"].sum()],
                           "wall_h": [summary["wall_h"].sum()], "cpu_h": [summary["cpu_h"].sum()],
                           "longest_job_min": [summary["longest_job_min"].max()],
-                          "max_rss_mb": [summary["max_rss_mb"].max()]}, index=["total"])
+                          "max_rss_mb": [summary["max_rss_mb"].max()],
+                          **{k: [summary[k].sum(min_count=1)] for k in ("estimate_run_h", "cpu_estimated_h", "estimate_left_h")}},
+                         index=["total"])
     return pd.concat([summary, total])
 
 
@@ -75,25 +85,32 @@ def _h(x: float) -> str:
 
 def markdown(summary: pd.DataFrame) -> str:
     """The stage table with what its sums mean."""
-    lines = ["| stage | jobs run / planned | wall [h] | CPU [h] | longest job [min] | peak RSS [MB] |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| stage | jobs run / planned | wall [h] | CPU [h] | longest job [min] | peak RSS [MB] | "
+             "sizing estimate of the jobs run [core-h] (their CPU [h]) | sizing estimate of the jobs left [core-h] |",
+             "|---|---|---|---|---|---|---|---|"]
     for stage, r in summary.iterrows():
         name = f"**{stage}**" if stage == "total" else stage
         lines.append(f"| {name} | {int(r.jobs_run)} / {int(r.jobs)} | {_h(r.wall_h)} | {_h(r.cpu_h)} | "
                      f"{'-' if pd.isna(r.longest_job_min) else f'{r.longest_job_min:.1f}'} | "
-                     f"{'-' if pd.isna(r.max_rss_mb) else f'{r.max_rss_mb:.0f}'} |")
+                     f"{'-' if pd.isna(r.max_rss_mb) else f'{r.max_rss_mb:.0f}'} | "
+                     f"{'-' if pd.isna(r.estimate_run_h) else f'{_h(r.estimate_run_h)} ({_h(r.cpu_estimated_h)})'} | "
+                     f"{_h(r.estimate_left_h)} |")
     lines += ["", "From the jobs' Snakemake benchmark files (each job's last execution). When a LAMMPS job "
               "takes every core (`--cores` equal to its ranks, as on the 2-core reference machine) the jobs "
               "run one at a time, and the wall total is the wall time of those jobs in `snakemake all`; jobs without a benchmark file (tables, figures, the "
               "report: seconds each) are left out. A job's wall includes any time it was paused; its "
-              "CPU time does not. A stage's jobs not run yet read in the first column."]
+              "CPU time does not. A stage's jobs not run yet read in the first column.",
+              "", "The sizing estimate is `python -m shearcal sizing`'s (the config's `cluster` rates, from which a "
+              "cluster's requested runtimes follow; FT4 beds at their bound of steps) for the jobs the config names "
+              "(not the checkpointed ones): beside the measured CPU hours of the same jobs it says how far the sizing "
+              "model is off on this machine, and for the jobs left it estimates what remains."]
     return "\n".join(lines) + "\n"
 
 
 def cost_section(settings: dict) -> tuple[str, pd.DataFrame]:
     """(Markdown, per-stage table) for the report, from its settings' ``cost`` plan."""
     plan = settings["cost"]
-    jobs = job_table(plan["bench_dir"], plan["stages"])
+    jobs = job_table(plan["bench_dir"], plan["stages"], plan.get("estimates"))
     summary = stage_summary(jobs, list(plan["stages"]))
     return markdown(summary), summary
 
@@ -104,7 +121,7 @@ def write_cost(settings: dict, out_md: Path, out_csv: Path) -> str:
     from shearcal.core.provenance import git_commit
 
     plan = settings["cost"]
-    jobs = job_table(plan["bench_dir"], plan["stages"])
+    jobs = job_table(plan["bench_dir"], plan["stages"], plan.get("estimates"))
     text, _ = cost_section(settings)
     head = (f"# What the {settings['profile']} profile's jobs cost on this machine\n\n"
             f"Generated by rule cost_ledger (shearcal.report.cost): commit {git_commit()}, profile "
