@@ -302,9 +302,13 @@ cluster:                        # job sizes on a cluster (runner.launcher: srun)
   # unpack address, invalid bandwidth 0.00", cf. pmodels/mpich#7417), libfabric (ofi) in 0 of
   # 55; --kill-on-bad-exit: a rank that dies ends the step (the other would wait for ever)
   srun_command: env MPICH_CH4_NETMOD=ofi srun --mpi=pmi2 --kill-on-bad-exit=1
-  # measured: plugin granular/paper, EPSD, 1 MPI rank, N = 4000, this project's 2-core machine
-  # (docs/measured/default_engines.md; README "Cost"); 2 ranks scaled 1.801x = 0.90 efficiency
-  atom_steps_per_second_per_task: 7.81e6
+  # measured: whole HSS jobs (set-up, restarts and series output included), atom-steps per
+  # CPU-second of the default profile's quiet runs on 2 ranks (run.nc atom_steps_per_cpu_second,
+  # CPU/wall >= 1.8): median 2.9e6 at N = 1000 (14 runs), 3.5e6 at N = 2000 (17); 2026-12-20.
+  # The engine benchmark's shear loop alone (7.81e6 on 1 rank at N = 4000,
+  # docs/measured/default_engines.md) made requested runtimes 2.4x short: with the x2 safety
+  # factor below, a job would have hit its time limit
+  atom_steps_per_second_per_task: 3.0e6
   # the FT4 cell: the default shear runs on 2 ranks, quiet, 4.1e6-4.8e6 atom-steps/s (bed and
   # head spheres; run.nc atom_steps_per_second, 2026-12-17): 2.4e6 per task at efficiency 0.9
   ft4_atom_steps_per_second_per_task: 2.4e6

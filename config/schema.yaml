@@ -436,9 +436,9 @@ properties:
         exclusiveMinimum: 0
         maximum: 1.0e10
         description: >
-          measured speed of one MPI rank [atom-steps/s] (docs/measured/default_engines.md:
-          plugin, EPSD, 1 rank, N = 4000, this project's 2-core machine); runtime estimates
-          divide by it
+          measured speed of one MPI rank over a whole HSS job [atom-steps/s] (run.nc
+          atom_steps_per_cpu_second of the default profile's runs on this project's 2-core
+          machine); runtime estimates divide by it
       ft4_atom_steps_per_second_per_task:
         type: number
         exclusiveMinimum: 0
