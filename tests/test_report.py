@@ -98,3 +98,39 @@ def test_manifest_keeps_the_other_copies_lines_while_their_files_exist(tmp_path)
     rows = {r["file"]: r for r in read_manifest(manifest)}
     assert sorted(rows) == ["p_a.md", "p_b.md"]
     assert rows["p_a.md"]["config_hash"] == "h2" and rows["p_b.md"]["config_hash"] == "h1"
+
+
+def test_table6_sets_the_local_method_at_the_papers_cell_beside_the_papers(tmp_path):
+    """The cell-size study's value at the paper's 3.2 d_p cell gets its own verdict against the
+    paper's SC local column; a size the study lacks, or a failed size, is named, never a number."""
+    import numpy as np
+    import xarray as xr
+
+    from shearcal.core.config import read_yaml
+    from shearcal.report.stage import table6
+
+    paper = read_yaml("data/reference/angus2020_tables.yaml")
+    pairs = [(0.45, 0.15), (0.25, 0.20), (0.25, 0.0)]
+    mu, mu_r = [p[0] for p in pairs], [p[1] for p in pairs]
+    one = ("pair", [0.5] * 3)
+    xr.Dataset({"mu": ("pair", mu), "mu_r": ("pair", mu_r), "mu_star_torque": one, "mu_star_torque_sem": one,
+                "mu_star_local": one, "mu_star_local_sem": ("pair", [0.01] * 3),
+                "status": ("pair", np.array(["ok"] * 3, dtype=object))}).to_netcdf(tmp_path / "table6.nc")
+    sizes = [3.2, 1.25]
+    local = [[0.495, 0.54], [0.40, 0.53], [np.nan, 0.36]]  # 0.478 +- 0.051: within; 0.474 +- 0.032: outside
+    status = np.array([["ok", "ok"], ["ok", "ok"], ["no cell centre in the shear zone (2 d_p tall)", "ok"]], dtype=object)
+    xr.Dataset({"mu": ("pair", mu), "mu_r": ("pair", mu_r),
+                "mu_star_local": (("pair", "cell_size_dp"), local),
+                "mu_star_local_sem": (("pair", "cell_size_dp"), np.full((3, 2), 0.005)),
+                "status": (("pair", "cell_size_dp"), status)},
+               coords={"cell_size_dp": sizes}).to_netcdf(tmp_path / "cell_size.nc")
+    inputs = {"ft4_table6": str(tmp_path / "table6.nc"), "ft4_cell_size": str(tmp_path / "cell_size.nc")}
+    t = table6(paper, inputs, {"ft4": True}, 1.0)
+    at = {(r[0], r[1]): r[-3:] for r in t.rows}
+    assert at[("0.45", "0.15")] == ["0.495 +- 0.005", "0.33", WITHIN]
+    assert at[("0.25", "0.20")][0] == "0.400 +- 0.005" and at[("0.25", "0.20")][2] == OUTSIDE
+    assert at[("0.25", "0.00")] == ["no cell centre in the shear zone (2 d_p tall)", "", ""]
+    # a study without the paper's size says so
+    xr.open_dataset(tmp_path / "cell_size.nc").sel(cell_size_dp=[1.25]).to_netcdf(tmp_path / "cell_size_fine.nc")
+    t = table6(paper, {**inputs, "ft4_cell_size": str(tmp_path / "cell_size_fine.nc")}, {"ft4": True}, 1.0)
+    assert all(r[-3] == "no 3.2 d_p cell in the cell-size study" for r in t.rows)

@@ -323,6 +323,8 @@ def test_report_lists_every_item_run_or_not_run(smoke_tree):
     # Table 6: our HSS cells have numbers, the shear-cell cells say not run
     t6 = (smoke_tree / "results/smoke/report/table6.md").read_text()
     assert "not run" in t6 and ("within" in t6 or "outside" in t6)
+    # ours at the paper's 3.2 d_p cell: the smoke's cell-size study has no such size, and says so
+    assert "ours SC local at the paper's cell" in t6 and "no 3.2 d_p cell in the cell-size study" in t6
 
 
 def test_cost_ledger_has_every_job_of_the_dag_measured(smoke_tree):

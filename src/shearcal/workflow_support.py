@@ -175,7 +175,7 @@ def report_inputs(config: dict, results: str) -> dict[str, str]:
         inputs.update(networks_nc=f"{results}/networks/networks.nc", networks_md=f"{results}/networks/fabric.md",
                       fig8=f"{results}/networks/figure8.png", fig9=f"{results}/networks/figure9.png")
     if plan["ft4"]:
-        inputs.update(ft4_table6=f"{results}/ft4/table6.nc",
+        inputs.update(ft4_table6=f"{results}/ft4/table6.nc", ft4_cell_size=f"{results}/ft4/cell_size/cell_size.nc",
                       **{f"ft4_fig{n}": f"{results}/ft4/figure{n}.png" for n in (10, 11, 12)})
     if plan["wall_friction"]:
         inputs.update(wall_table8=f"{results}/wall_friction/table8.nc", wall_fig13=f"{results}/wall_friction/figure13.png")

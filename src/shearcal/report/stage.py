@@ -228,15 +228,23 @@ def _hss_pairs(inputs: dict) -> dict[tuple[float, float], dict]:
 def table6(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
     t = Table(6, ["mu", "mu_r", "paper HSS", "ours HSS tau/P", "z", "verdict", "ours HSS tau/sigma_zz", "z",
                   "verdict", "source", "paper SC torque", "ours SC torque", "z", "verdict", "paper SC local",
-                  "ours SC local", "z", "verdict"],
+                  "ours SC local", "z", "verdict", "ours SC local at the paper's cell", "z", "verdict"],
               note=MU_NOTE.format(sigma=sigma) + " SC: the FT4 stage's results/<profile>/ft4/table6.nc "
                    "(mu_star_torque, mu_star_local with _sem) on dimension pair: the mean over the pair's bed "
-                   "fills (ft4.table_extra_seeds), SE the larger of the runs' own and the fills' scatter.")
+                   "fills (ft4.table_extra_seeds), SE the larger of the runs' own and the fills' scatter. 'At the "
+                   "paper's cell': the cell-size study's local mu* (ft4/cell_size/cell_size.nc, the pair's first "
+                   "fill, its blocked SE) at the paper's coarse-graining cell, the like-for-like comparison with "
+                   "the paper's SC local column (that cell resolves this cup less well than ours).")
     ours = _hss_pairs(inputs)
     sc = None
     if plan.get("ft4") and "ft4_table6" in inputs:
         with xr.open_dataset(inputs["ft4_table6"]) as ds:
             sc = ds.load()
+    cells = None
+    paper_cell = float(paper.get("ft4_simulations", {}).get("coarse_graining_cell_chosen_dp", float("nan")))
+    if sc is not None and "ft4_cell_size" in inputs:
+        with xr.open_dataset(inputs["ft4_cell_size"]) as ds:
+            cells = ds.load()
     for e in paper["table6_bulk_friction"]:
         key = (round(e["mu"], 6), round(e["mu_r"], 6))
         r = ours.get(key, {"status": NOT_RUN, "source": "not run"})
@@ -254,10 +262,26 @@ def table6(paper: dict, inputs: dict, plan: dict, sigma: float) -> Table:
             else:
                 c = verdict(None, None, p, ppm, sigma, NOT_RUN)
             row += [_pm(p, ppm), _pm(c.ours, c.ours_se) or "not run"] + t.cell(f"({e['mu']}, {e['mu_r']}) SC {kind}", c)
+        row += _paper_cell_cells(t, cells, e, paper_cell, sigma)
         t.add(row)
     if sc is None:
         t.note += " The FT4 stage is not run in this profile: its columns read 'not run'."
     return t
+
+
+def _paper_cell_cells(t: Table, cells: xr.Dataset | None, e: dict, size_dp: float, sigma: float) -> list[str]:
+    """The local mu* at the paper's cell size for Table 6's pair ``e``, with its verdict; or why not."""
+    if cells is None:
+        return ["not run", "", ""]
+    sizes = cells["cell_size_dp"].values
+    pair = (abs(cells["mu"] - e["mu"]) < 1e-9) & (abs(cells["mu_r"] - e["mu_r"]) < 1e-9)
+    if not pair.any() or not any(abs(sizes - size_dp) < 1e-9):
+        return [f"no {size_dp:g} d_p cell in the cell-size study" if pair.any() else "not run", "", ""]
+    sel = cells.where(pair, drop=True).sel(cell_size_dp=size_dp, method="nearest").isel(pair=0)
+    if str(sel["status"].values) != "ok":
+        return [str(sel["status"].values), "", ""]
+    c = verdict(float(sel["mu_star_local"]), float(sel["mu_star_local_sem"]), e["sc_local"], e["sc_local_pm"], sigma)
+    return [_pm(c.ours, c.ours_se)] + t.cell(f"({e['mu']}, {e['mu_r']}) SC local at the paper's cell", c)
 
 
 TABLE7_LABELS = {"CDT": "CDT", "EPSD_eta0": "EPSD eta_r = 0", "EPSD_eta0.3": "EPSD eta_r = 0.3", "EPSD2": "EPSD2"}
