@@ -452,6 +452,8 @@ def test_html_report_captions_every_report_figure(smoke_tree):
         assert f"figure{n}.png" in html
     for caption in ("Paper Fig. 8, HSS", "Paper Fig. 9, HSS half", "Report copy of Fig. 7", "Paper Fig. 13"):
         assert caption in html, caption
+    # the cost ledger is in it too, with its caption
+    assert "cost.md" in html and "What this profile's jobs cost" in html
 
 
 def test_snapshots_are_generated_and_stamped(smoke_tree):

@@ -45,7 +45,7 @@ rule cost_ledger:
         rules.calibrate.input,
         rules.studies.input,
     output:
-        md=f"{RESULTS}/report/cost.md",
+        md=report(f"{RESULTS}/report/cost.md", category="Cost of the runs", caption="../report/cost.rst"),
         csv=f"{RESULTS}/report/cost.csv",
     log:
         f"{LOGS}/report/cost.log",
