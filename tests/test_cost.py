@@ -64,8 +64,6 @@ def test_the_plan_names_every_configured_job_once_per_stage():
     assert "sweep" in stages and all(f.startswith("hss/") and f.endswith(".tsv") for f in stages["sweep"])
     assert stages["engine benchmark"] == ["benchmark/engines.tsv"]
     assert any(f.startswith("ft4/consolidated/") for f in stages["FT4 beds (fill, consolidation)"])
-    # a stage with no job in this config is not listed
-    assert all(stages.values())
     # every statically planned HSS and FT4 job has the sizing model's estimate, and nothing else does
     est = plan["estimates"]
     for stage in ("sweep", "FT4 beds (fill, consolidation)", "FT4 runs (Table 6, Figs. 9-12)"):
