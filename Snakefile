@@ -22,7 +22,7 @@ from shearcal.core.config import network_runs
 from shearcal.report.stage import FIGURES as REPORT_FIGURES, TABLES as REPORT_TABLES
 from shearcal.workflow_support import (as_json, benchmark_settings, calibration_data_files, calibration_settings_of,
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
-                                       benchmark_dir, cost_settings, report_inputs, report_settings,
+                                       BENCHMARK_FILES, benchmark_dir, cost_settings, report_inputs, report_settings,
                                        ft4_cell_size_settings, ft4_consolidation_of, ft4_consolidation_settings, ft4_hss_runs, ft4_settings, snapshot_selection, ft4_table_settings, hss_settings, load_workflow_config, study_settings, unreadable_outputs,
                                        wall_friction_settings, wall_friction_uses_calibration)
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 
 from shearcal.core.atomic import netcdf_is_readable
 from shearcal.core.config import (
@@ -200,12 +201,26 @@ def config_hash(config: dict) -> str:
     return hashlib.sha256(as_json(physics).encode()).hexdigest()[:12]
 
 
+# Each LAMMPS job's Snakemake benchmark file under benchmark_dir, with the rule's wildcards: one
+# spelling for the rules' `benchmark:` and the cost ledger's plan (a mismatch would read "not run").
+BENCHMARK_FILES = {"hss": "hss/{run}.tsv", "network": "networks/{run}.tsv",
+                   "ft4_bed": "ft4/consolidated/{ft4bed}.tsv", "ft4_run": "ft4/{ft4run}.tsv",
+                   "ft4_cell_size": "ft4/cell_size.tsv", "engines": "benchmark/engines.tsv"}
+
+
+def benchmark_files(kind: str, names) -> list[str]:
+    """The benchmark files of a rule's jobs, one per wildcard value in ``names``."""
+    template = BENCHMARK_FILES[kind]
+    wildcard = re.findall(r"{(\w+)}", template)
+    return [template.format(**dict.fromkeys(wildcard, n)) for n in names]
+
+
 def cost_plan(config: dict, bench_dir: str) -> dict:
     """The report's cost ledger plan: stage -> the benchmark files (relative to ``bench_dir``) of
     the jobs the config names, in the DAG's order. The calibration's sequential design, its E
     report and the recommended-settings studies are checkpointed (their runs are known only at run
     time): shearcal.report.cost lists their files as such."""
-    hss = lambda names: [f"hss/{n}.tsv" for n in names]  # noqa: E731 (benchmark: BENCH/hss/<run>.tsv)
+    hss = lambda names: benchmark_files("hss", names)  # noqa: E731
     stages = {"HSS runs (hss.runs)": hss(sorted({hss_run_name(resolve_hss_run(config, i))
                                                  for i in range(len(config["hss"]["runs"]))}))}
     for study in config.get("studies", {}):
@@ -213,14 +228,14 @@ def cost_plan(config: dict, bench_dir: str) -> dict:
             stages[f"study {study}"] = hss(study_run_names(config, study))
     if config.get("calibration"):
         stages["sweep"] = hss(sorted({hss_run_name(r) for r in sweep_runs(config)}))
-    stages["networks"] = [f"networks/{n}.tsv" for n in sorted({hss_run_name(r) for r in network_runs(config)})]
+    stages["networks"] = benchmark_files("network", sorted({hss_run_name(r) for r in network_runs(config)}))
     if config.get("ft4") or config.get("wall_friction"):
-        stages["FT4 beds (fill, consolidation)"] = [f"ft4/consolidated/{n}.tsv" for n in sorted(consolidations_by_name(config))]
-        stages["FT4 runs (Table 6, Figs. 9-12)"] = [f"ft4/{n}.tsv" for n in sorted(ft4_runs_by_name(config))]
-        stages["FT4 cell-size study"] = ["ft4/cell_size.tsv"] if config.get("ft4") else []
-        stages["wall-friction runs (Table 8)"] = [f"ft4/{n}.tsv" for n in sorted(set(wall_friction_runs(config).values()))]
+        stages["FT4 beds (fill, consolidation)"] = benchmark_files("ft4_bed", sorted(consolidations_by_name(config)))
+        stages["FT4 runs (Table 6, Figs. 9-12)"] = benchmark_files("ft4_run", sorted(ft4_runs_by_name(config)))
+        stages["FT4 cell-size study"] = [BENCHMARK_FILES["ft4_cell_size"]] if config.get("ft4") else []
+        stages["wall-friction runs (Table 8)"] = benchmark_files("ft4_run", sorted(set(wall_friction_runs(config).values())))
     if config.get("benchmark"):
-        stages["engine benchmark"] = ["benchmark/engines.tsv"]
+        stages["engine benchmark"] = [BENCHMARK_FILES["engines"]]
     return {"bench_dir": bench_dir, "stages": {k: v for k, v in stages.items() if v},
             "estimates": sizing_estimates(config)}
 
@@ -232,12 +247,12 @@ def sizing_estimates(config: dict) -> dict[str, float]:
     from shearcal.hss.setup import hss_job_size
     from shearcal.hss.sizing import ft4_stage_jobs, stage_runs
 
-    out = {f"hss/{name}.tsv": hss_job_size(config, run).core_hours
-           for stage, runs in stage_runs(config).items() if not stage.startswith("calibrate") for name, run in runs}
-    jobs = ft4_stage_jobs(config)
-    for stage, sizes in jobs.items():
-        sub = "ft4/consolidated" if stage.startswith("ft4: consolidations") else "ft4"
-        out.update({f"{sub}/{name}.tsv": size.core_hours for name, size in sizes})
+    out = {file: hss_job_size(config, run).core_hours
+           for stage, runs in stage_runs(config).items() if not stage.startswith("calibrate")
+           for file, (_, run) in zip(benchmark_files("hss", [n for n, _ in runs]), runs)}
+    for stage, sizes in ft4_stage_jobs(config).items():
+        kind = "ft4_bed" if stage.startswith("ft4: consolidations") else "ft4_run"
+        out.update(zip(benchmark_files(kind, [n for n, _ in sizes]), [size.core_hours for _, size in sizes]))
     return out
 
 

@@ -19,7 +19,7 @@ rule benchmark_engines:
     log:
         f"{LOGS}/benchmark/engines.log",
     benchmark:
-        f"{BENCH}/benchmark/engines.tsv"
+        f"{BENCH}/{BENCHMARK_FILES['engines']}"
     params:
         settings=as_json(benchmark_settings(CFG)),
     threads: 256  # capped by Snakemake at --cores: the benchmark runs alone

@@ -21,7 +21,7 @@ rule ft4_consolidate:
     log:
         f"{LOGS}/ft4/consolidated/{{ft4bed}}.log",
     benchmark:
-        f"{BENCH}/ft4/consolidated/{{ft4bed}}.tsv"
+        f"{BENCH}/{BENCHMARK_FILES['ft4_bed']}"
     params:
         settings=lambda w: as_json(ft4_consolidation_settings(CFG, w.ft4bed)),
         lammps_log=lambda w: f"{LOGS}/ft4/consolidated/{w.ft4bed}.lammps.log",
@@ -49,7 +49,7 @@ rule ft4_run:
     log:
         f"{LOGS}/ft4/{{ft4run}}.log",
     benchmark:
-        f"{BENCH}/ft4/{{ft4run}}.tsv"
+        f"{BENCH}/{BENCHMARK_FILES['ft4_run']}"
     params:
         settings=lambda w: as_json(ft4_settings(CFG, w.ft4run)),
         lammps_log=lambda w: f"{LOGS}/ft4/{w.ft4run}.lammps.log",
@@ -108,7 +108,7 @@ rule ft4_cell_size:
     log:
         f"{LOGS}/ft4/cell_size.log",
     benchmark:
-        f"{BENCH}/ft4/cell_size.tsv"
+        f"{BENCH}/{BENCHMARK_FILES['ft4_cell_size']}"
     params:
         settings=as_json(ft4_cell_size_settings(CFG)) if CFG.get("ft4") else "",
     shell:

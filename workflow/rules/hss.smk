@@ -19,7 +19,7 @@ rule hss:
     log:
         f"{LOGS}/hss/{{run}}.log",
     benchmark:
-        f"{BENCH}/hss/{{run}}.tsv"
+        f"{BENCH}/{BENCHMARK_FILES['hss']}"
     params:
         # The run's full physics (run, material, contact, runner bounds): the job's only source
         # of settings, so changing any of it reruns this run only, and nothing else does.

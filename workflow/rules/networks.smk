@@ -20,7 +20,7 @@ rule network_contacts:
     log:
         f"{LOGS}/networks/{{run}}.log",
     benchmark:
-        f"{BENCH}/networks/{{run}}.tsv"
+        f"{BENCH}/{BENCHMARK_FILES['network']}"
     params:
         settings=network_job_settings,
         lammps_log=lambda w: f"{LOGS}/networks/{w.run}.lammps.log",
