@@ -1,11 +1,17 @@
 """The engine benchmark's bookkeeping: timing breakdown parsing, pairing by seed, failed cases."""
 
 import copy
+import os
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
 
-from shearcal.benchmark.engines import benchmark_config, real_restart_interval, summary_markdown, summary_rows
+from shearcal.benchmark.engines import (benchmark_config, quietness, real_restart_interval, summary_markdown,
+                                        summary_rows)
+from shearcal.core.host_load import CpuCounters, others_share, read_counters
 from shearcal.core.config import layered_config, read_yaml, resolve_hss_run, validate_config
 from shearcal.hss.setup import hss_setup
 from shearcal.core.runner import _last_pair_fraction, _last_sections
@@ -116,3 +122,47 @@ def test_benchmark_scratch_lives_beside_its_output_and_is_cleared(tmp_path, monk
     assert not scratch.exists()
     assert sorted(p.name for p in out_csv.parent.iterdir()) == ["engines.csv"]
     assert not list(system_tmp.iterdir())
+
+
+def quiet_rows(rate_1=7.0e6, others=0.004, steal=0.0):
+    rows = [row("plugin", "none", 1, r, rate) | {"others_cpu_share": others, "steal_share": steal}
+            for r, rate in enumerate([7.0e6, 7.1e6, rate_1])]
+    return rows
+
+
+def test_a_quiet_benchmark_says_so_and_a_busy_or_drifting_one_says_why_not():
+    quiet = quietness(quiet_rows())
+    assert quiet["reasons"] == [] and quiet["repeat_range"] == pytest.approx(0.1e6 / 7.0e6)
+    assert "**Machine: quiet**" in summary_markdown(quiet_rows(), 0.05)
+    # another process took a fifth of the machine during the cases
+    busy = summary_markdown(quiet_rows(others=0.2), 0.05)
+    assert "not quiet" in busy and "20% of the machine's CPU" in busy
+    # one repeat read 3.6e6 against 7.0e6 and 7.1e6 (range 3.5e6, half the median): the host drifted
+    drift = quietness(quiet_rows(rate_1=3.6e6))
+    assert drift["widest_case"] == ("plugin", "none", 1, 1)
+    assert any("span 50%" in r for r in drift["reasons"])
+    # the hypervisor's steal counts as not quiet too
+    assert quietness(quiet_rows(steal=0.3))["reasons"]
+
+
+def test_host_counters_read_proc_stat_in_seconds():
+    hz = os.sysconf("SC_CLK_TCK")
+    text = f"cpu  {10 * hz} {5 * hz} {3 * hz} 999 7 {hz} {hz} {2 * hz} 0 0\ncpu0 1 2 3 4 5 6 7 8 0 0\n"
+    c = read_counters(text)
+    assert c.busy_s == pytest.approx(20.0) and c.steal_s == pytest.approx(2.0)
+    # 30 CPU-s used in 10 s on 2 CPUs, 20 of them ours: the others took a quarter of the machine
+    before, after = CpuCounters(100.0, 0.0), CpuCounters(130.0, 1.0)
+    assert others_share(before, after, own_cpu_s=20.0, wall_s=10.0, cpus=2) == pytest.approx((0.5, 0.05))
+    assert np.isnan(others_share(None, after, 1.0, 1.0)[0])
+
+
+def test_a_process_burning_cpu_beside_us_shows_in_the_counters():
+    """A real neighbour: a child spinning for 1 s is 'other processes' to a job that did nothing."""
+    before, t0 = read_counters(), time.monotonic()
+    if before is None:
+        pytest.skip("no /proc/stat on this system")
+    subprocess.run([sys.executable, "-c", "import time\nt = time.process_time()\nwhile time.process_time() - t < 1.0: pass"],
+                   check=True)
+    others, _ = others_share(before, read_counters(), own_cpu_s=0.0, wall_s=time.monotonic() - t0)
+    # it used one CPU for most of the wall time (more if anything else ran)
+    assert others >= 0.5 / os.cpu_count()

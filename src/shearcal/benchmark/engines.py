@@ -9,7 +9,8 @@ Every case is repeated with ``repeats`` seeds (a new packing each), the cases of
 one after the other, so that a drift of the machine's speed meets every case alike. The summary
 gives medians and ranges: the speed-up of the plugin over the nearest native law at the same
 layout, and the 2-rank scaling of each engine paired by seed. Quote these numbers only from a
-machine with nothing else running.
+machine with nothing else running: the summary says whether it was (:func:`quietness`, from the
+machine's CPU counters beside each case and the spread of the repeats).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearcal.core import atomic
+from shearcal.core import atomic, host_load
 from shearcal.core.config import resolve_hss_run, validate_config
 from shearcal.hss.setup import hss_setup
 from shearcal.hss.render import render_hss_input, restart_interval
@@ -74,14 +75,18 @@ def run_case(config: dict, engine: str, rolling_model: str, ranks: int, threads:
     workdir.mkdir(parents=True, exist_ok=True)
     text, setup = render_hss_input(config, run, workdir.resolve(), restart_every=restart_every)
     (workdir / "in.lammps").write_text(text)
+    before = host_load.read_counters()
     res = run_lammps(workdir / "in.lammps", workdir / "log.lammps", ranks=ranks, omp_threads=threads,
                      label=f"bench {engine}-{rolling_model} {ranks}x{threads}")
+    others, steal = host_load.others_share(before, host_load.read_counters(), res.cpu_time, res.wall_time)
     row = {
         "engine": engine, "rolling_model": rolling_model, "mu": run["sliding_friction"], "mu_r": run["rolling_friction"],
         "mpi_ranks": ranks, "omp_threads": threads, "particles": run["particles"], "seed": run["seed"],
         "status": res.status, "shear_steps": setup.shear_steps, "shear_loop_time_s": res.last_loop_time,
         "atom_steps_per_s": res.last_loop_atom_steps / res.last_loop_time if res.last_loop_time > 0 else float("nan"),
-        "pair_fraction": res.pair_fraction,
+        "pair_fraction": res.pair_fraction, "wall_time_s": res.wall_time, "cpu_time_s": res.cpu_time,
+        # what the rest of the machine did meanwhile (shearcal.core.host_load): the rates' quietness
+        "others_cpu_share": others, "steal_share": steal,
     }
     row.update({f"{name.lower()}_s": res.sections.get(name, float("nan")) for name in SECTIONS})
     return row
@@ -177,12 +182,59 @@ def summary_rows(rows: list[dict]) -> list[dict]:
     return out
 
 
+# A benchmark is quiet when nothing else took more than this share of the machine's CPU during
+# any case, and repeats of a case (new packings) agree within this range over median. On the
+# 2-core reference machine a quiet benchmark's repeats span 4.9 % at most (docs/measured/
+# default_engines.csv); one beside a drifting host spanned 47 % (stop 22's closing note).
+QUIET_OTHERS_SHARE = 0.05
+QUIET_REPEAT_RANGE = 0.10
+
+
+def quietness(rows: list[dict]) -> dict:
+    """The largest other-process share, steal share and repeat range (range / median of a case's
+    ok rates) of a benchmark, with the reasons it is not quotable (empty when it is)."""
+    ok = [r for r in rows if r["status"] == "ok"]
+    share = lambda key: max((float(r[key]) for r in ok if np.isfinite(float(r.get(key, np.nan)))),  # noqa: E731
+                            default=float("nan"))
+    ranges = {}
+    for key in sorted({(r["engine"], r["rolling_model"], int(r["mpi_ranks"]), int(r["omp_threads"])) for r in ok}):
+        rates = np.array([float(r["atom_steps_per_s"]) for r in ok
+                          if (r["engine"], r["rolling_model"], int(r["mpi_ranks"]), int(r["omp_threads"])) == key])
+        if rates.size > 1:
+            ranges[key] = float((rates.max() - rates.min()) / np.median(rates))
+    worst = max(ranges, key=ranges.get) if ranges else None
+    out = {"others_cpu_share": share("others_cpu_share"), "steal_share": share("steal_share"),
+           "repeat_range": ranges[worst] if worst else float("nan"), "widest_case": worst, "reasons": []}
+    if out["others_cpu_share"] > QUIET_OTHERS_SHARE:
+        out["reasons"].append(f"other processes used up to {out['others_cpu_share']:.0%} of the machine's CPU "
+                              f"during a case (> {QUIET_OTHERS_SHARE:.0%})")
+    if out["steal_share"] > QUIET_OTHERS_SHARE:
+        out["reasons"].append(f"the hypervisor took up to {out['steal_share']:.0%} of the CPU (steal)")
+    if out["repeat_range"] > QUIET_REPEAT_RANGE:
+        engine, model, ranks, threads = worst
+        out["reasons"].append(f"repeats of {engine}-{model} {ranks}x{threads} span {out['repeat_range']:.0%} of "
+                              f"their median (> {QUIET_REPEAT_RANGE:.0%}): the machine's speed drifted")
+    return out
+
+
+def _quietness_line(rows: list[dict]) -> str:
+    q = quietness(rows)
+    pct = lambda x: "n/a" if not np.isfinite(x) else f"{x:.1%}"  # noqa: E731
+    numbers = (f"other processes' CPU at most {pct(q['others_cpu_share'])} of the machine during a case, steal "
+               f"{pct(q['steal_share'])}, repeats of a case within {pct(q['repeat_range'])} of their median")
+    if q["reasons"]:
+        return f"**Machine: not quiet; do not quote these rates.** {'; '.join(q['reasons'])}. ({numbers}.)"
+    return f"**Machine: quiet** ({numbers})."
+
+
 def summary_markdown(rows: list[dict], strain: float) -> str:
     lines = [
         f"# Engine benchmark: HSS shear stage ({strain:g} strain, N = {rows[0]['particles']})",
         "",
         "Median (min to max) over repeats; each repeat is a new packing (seed), and ratios pair runs "
         "of the same seed. Rates in 1e6 atom-steps/s of the shear loop.",
+        "",
+        _quietness_line(rows),
         "",
         "| plugin law | native law | repeats | plugin, 1 rank | native, 1 rank | speed-up, 1 rank | "
         "speed-up, 2 ranks | 2-rank scaling, plugin | 2-rank scaling, native | plugin - native scaling | "
