@@ -156,6 +156,7 @@ networks:                       # HSS force networks (paper Figs. 8-9): the two 
   angle_bins: 72
 report:                         # the reproduction report (rule report) and docs/measured/ (rule snapshots)
   verdict_sigma: 1.0
+  budget_wall_hours: 8.0        # overnight on the 2-core machine (the cost ledger says within or over)
   snapshot_files:              # docs/measured/default_<name> <- results/default/<path> (make snapshots)
     reproduction.md: report/reproduction.md
     cost.md: report/cost.md               # the jobs' wall and CPU hours per stage (benchmark files)

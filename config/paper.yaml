@@ -100,3 +100,4 @@ ft4:
 
 report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
   snapshot_files: null
+  budget_wall_hours: null       # a cluster profile: sized per job (python -m shearcal sizing), no one machine's night

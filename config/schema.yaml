@@ -272,6 +272,16 @@ properties:
         description: >
           a cell is "within" when |ours - paper| <= verdict_sigma x the paper's +- (its spread over
           the window) [1]; cells whose paper value has no +- use the combined z-score instead
+      budget_wall_hours:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 100000
+        default: null
+        description: >
+          what the profile's `snakemake all` may take on its reference machine [h], set against
+          the LAMMPS jobs' summed wall time in the cost ledger (report/cost.md): the elapsed time
+          when each job takes every core (the default profile's 2 ranks on 2 cores); null: no
+          budget (a cluster profile)
       snapshot_files:
         type: object
         default: {}

@@ -112,6 +112,7 @@ runner:
 
 report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
   snapshot_files: null
+  budget_wall_hours: null       # 1-rank jobs run side by side: the summed wall is no elapsed time (CI times the DAG)
 ft4:                            # a tiny cell (R_e = 5 d_p): every FT4 output in seconds, not physics-grade
   cells:
     small: null

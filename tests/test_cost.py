@@ -7,7 +7,7 @@ import math
 import pytest
 
 from shearcal.core.config import load_config
-from shearcal.report.cost import UNPLANNED_HSS, job_table, read_benchmark, stage_summary
+from shearcal.report.cost import UNPLANNED_HSS, budget_line, job_table, read_benchmark, stage_summary, unpaused_wall
 from shearcal.workflow_support import cost_plan
 
 HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
@@ -53,6 +53,37 @@ def test_stages_sum_their_jobs_shared_once_and_the_unplanned_are_named(tmp_path)
     assert (total.jobs_run, total.jobs) == (4, 5)
     assert total.wall_h == pytest.approx((3600 + 1800 + 900 + 60) / 3600)
     assert total.cpu_h == pytest.approx((7000 + 3500 + 1700 + 110) / 3600) and total.max_rss_mb == 300.0
+
+
+def test_a_paused_jobs_wall_is_read_from_its_cpu_time(tmp_path):
+    # three 2-rank runs kept both cores ~1.9 busy; the fourth was stopped for half its wall
+    for name, wall, cpu in [("r1", 100.0, 190.0), ("r2", 200.0, 384.0), ("r3", 50.0, 94.0), ("r4", 400.0, 380.0)]:
+        _bench(tmp_path / f"hss/{name}.tsv", (wall, 100.0, cpu))
+    jobs = unpaused_wall(job_table(tmp_path, {"s": [f"hss/r{i}.tsv" for i in range(1, 5)]}))
+    assert list(jobs.paused) == [False, False, False, True]
+    median_busy = (1.88 + 1.9) / 2  # median of 1.9, 1.92, 1.88 and 0.95
+    assert list(jobs.wall_unpaused_s) == pytest.approx([100.0, 200.0, 50.0, 380.0 / median_busy])
+    s = stage_summary(jobs, ["s"]).loc["s"]
+    assert s.paused_jobs == 1 and s.wall_h == pytest.approx(750 / 3600)
+    assert s.wall_unpaused_h == pytest.approx((350 + 380 / median_busy) / 3600)
+
+
+def test_the_budget_counts_this_configs_jobs_and_waits_for_the_jobs_left(tmp_path):
+    _bench(tmp_path / "hss/r1.tsv", (3600.0, 100.0, 7000.0))
+    _bench(tmp_path / "hss/design7.tsv", (1800.0, 90.0, 3400.0))  # a checkpointed stage's run: counts
+    _bench(tmp_path / "ft4/old.tsv", (36000.0, 300.0, 70000.0))  # another config's 10 h: does not
+    summary = stage_summary(job_table(tmp_path, {"a": ["hss/r1.tsv"]}), ["a"])
+    assert budget_line(summary, None) == ""
+    line = budget_line(summary, 2.0)
+    assert "took 1.50 h of wall time without pauses (1.50 h as measured, 0 jobs paused; 2.89 CPU-h)" in line
+    assert "budget of 2 h" in line and "**within**" in line
+    assert "**over**" in budget_line(summary, 1.4)
+    # a planned job not run yet: within so far, with what the sizing model gives for it
+    summary = stage_summary(job_table(tmp_path, {"a": ["hss/r1.tsv", "hss/r2.tsv"]}, {"hss/r2.tsv": 0.5}), ["a"])
+    line = budget_line(summary, 2.0)
+    assert "**within so far**" in line and "1 planned jobs not run yet (sizing estimate 0.50 core-h)" in line
+    # already over before the job left has run
+    assert "**over**" in budget_line(summary, 1.0)
 
 
 def test_the_plan_names_every_configured_job_once_per_stage():

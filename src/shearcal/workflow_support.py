@@ -268,6 +268,7 @@ def benchmark_dir(config: dict) -> str:
 
 def cost_settings(config: dict) -> dict:
     return {"profile": config["profile"], "config_hash": config_hash(config),
+            "budget_wall_hours": config["report"].get("budget_wall_hours"),
             "cost": cost_plan(config, benchmark_dir(config))}
 
 
