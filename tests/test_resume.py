@@ -72,6 +72,9 @@ def test_killed_run_resumes_from_restart(tmp_path, monkeypatch):
     assert "create_atoms" in inputs[0] and "read_restart" in inputs[1]
     history = json.loads(ds.attrs["resume_history"])
     assert [h["outcome"] for h in history] == ["interrupted", "ok"] and history[1]["start_step"] > 0
+    # the machine's other load beside the run: recorded (the killed segment has no wall to weigh)
+    assert 0.0 <= ds.attrs["others_cpu_share"] <= 1.0
+    assert history[1]["others_cpu_share"] == pytest.approx(ds.attrs["others_cpu_share"])
 
 
 @pytest.mark.parametrize("target, stops_early", [(1.0, True), (1e-6, False)])
@@ -132,3 +135,12 @@ def test_lammps_killed_from_outside_writes_nothing_and_resumes(tmp_path, monkeyp
     assert ds.attrs["status"] == "ok", ds.attrs["status_reason"]
     history = json.loads(ds.attrs["resume_history"])
     assert [h["outcome"] for h in history] == ["interrupted", "ok"] and history[1]["start_step"] > 0
+
+
+def test_segments_other_load_is_weighted_by_their_wall_time():
+    from shearcal.hss.run import _wall_weighted
+
+    segments = [{"wall_time_s": 30.0, "others_cpu_share": 0.5}, {"wall_time_s": 90.0, "others_cpu_share": 0.1},
+                {"wall_time_s": 10.0, "others_cpu_share": float("nan")}, {"wall_time_s": 5.0}]
+    assert _wall_weighted(segments, "others_cpu_share") == pytest.approx((15.0 + 9.0) / 120.0)
+    assert np.isnan(_wall_weighted(segments[2:], "others_cpu_share"))

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearcal.core import atomic, host_load
+from shearcal.core import atomic
 from shearcal.core.config import resolve_hss_run, validate_config
 from shearcal.hss.setup import hss_setup
 from shearcal.hss.render import render_hss_input, restart_interval
@@ -75,10 +75,8 @@ def run_case(config: dict, engine: str, rolling_model: str, ranks: int, threads:
     workdir.mkdir(parents=True, exist_ok=True)
     text, setup = render_hss_input(config, run, workdir.resolve(), restart_every=restart_every)
     (workdir / "in.lammps").write_text(text)
-    before = host_load.read_counters()
     res = run_lammps(workdir / "in.lammps", workdir / "log.lammps", ranks=ranks, omp_threads=threads,
                      label=f"bench {engine}-{rolling_model} {ranks}x{threads}")
-    others, steal = host_load.others_share(before, host_load.read_counters(), res.cpu_time, res.wall_time)
     row = {
         "engine": engine, "rolling_model": rolling_model, "mu": run["sliding_friction"], "mu_r": run["rolling_friction"],
         "mpi_ranks": ranks, "omp_threads": threads, "particles": run["particles"], "seed": run["seed"],
@@ -86,7 +84,7 @@ def run_case(config: dict, engine: str, rolling_model: str, ranks: int, threads:
         "atom_steps_per_s": res.last_loop_atom_steps / res.last_loop_time if res.last_loop_time > 0 else float("nan"),
         "pair_fraction": res.pair_fraction, "wall_time_s": res.wall_time, "cpu_time_s": res.cpu_time,
         # what the rest of the machine did meanwhile (shearcal.core.host_load): the rates' quietness
-        "others_cpu_share": others, "steal_share": steal,
+        "others_cpu_share": res.others_cpu_share, "steal_share": res.steal_share,
     }
     row.update({f"{name.lower()}_s": res.sections.get(name, float("nan")) for name in SECTIONS})
     return row

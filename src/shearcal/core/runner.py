@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from shearcal.core import host_load
 from shearcal.core.lammps_env import lammps_environment, lmp_binary, mpirun_binary
 from shearcal.core.lifetime import bound_to_this_process, kill_tree, popen_options
 from shearcal.core.scaleout import LOCAL, launch_prefix
@@ -45,6 +46,10 @@ class LammpsResult:
     cpu_time: float = float("nan")  # s, user + system of mpirun and its ranks
     stages: list[str] = field(default_factory=list)  # the input's SHEARCAL_STAGE lines, in order
     launcher: str = LOCAL  # how the ranks were started ('local' or the launcher prefix)
+    # what the rest of the machine took meanwhile, as shares of its CPU capacity over the wall time
+    # (shearcal.core.host_load): a timing is the job's own only when both are small
+    others_cpu_share: float = float("nan")
+    steal_share: float = float("nan")
 
     @property
     def atom_steps_per_cpu_second(self) -> float:
@@ -175,6 +180,8 @@ def run_lammps(
     start = time.monotonic()
     # children's rusage includes the MPI ranks once mpirun has reaped them and we have reaped it
     cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    # under a cluster launcher the ranks are not our children: the counters cannot tell them apart
+    machine_before = host_load.read_counters() if launcher == LOCAL else None
     # Under srun, the wheel's MPICH never leaves MPI_Init (both ranks spinning, no output) when
     # a dead step left its shared memory under the same name (PMI2 job id <job>.<step>; a
     # cluster whose job ids start again at 1: tests/slurm_cluster.py): a launch that prints no
@@ -203,6 +210,7 @@ def run_lammps(
     wall = time.monotonic() - start
     cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
+    others, steal = host_load.others_share(machine_before, host_load.read_counters(), cpu, wall)
     text = "\n".join(lines)
     stages = [ln.split("SHEARCAL_STAGE", 1)[1].strip() for ln in lines if "SHEARCAL_STAGE" in ln]
     status, reason = classify(returncode, text)
@@ -222,7 +230,7 @@ def run_lammps(
         last_loop_time=float(last.group(1)) if last else float("nan"),
         last_loop_atom_steps=float(int(last.group(3)) * int(last.group(4))) if last else 0.0,
         pair_fraction=_last_pair_fraction(text), sections=_last_sections(text), cpu_time=cpu, stages=stages,
-        launcher=launcher,
+        launcher=launcher, others_cpu_share=others, steal_share=steal,
     )
 
 

@@ -36,6 +36,12 @@ RESTART_FILES = ("restart.shear.a", "restart.shear.b", "restart.shear.end")
 HISTORY_FILE = "resume_history.json"
 
 
+def _wall_weighted(entries: list[dict], key: str) -> float:
+    """The wall-time weighted mean of ``key`` over the segments that recorded it (NaN if none)."""
+    pairs = [(e["wall_time_s"], e[key]) for e in entries if np.isfinite(e.get(key, np.nan)) and e["wall_time_s"] > 0]
+    return sum(w * v for w, v in pairs) / sum(w for w, _ in pairs) if pairs else float("nan")
+
+
 class ResumeHistory:
     """How each LAMMPS segment of a run started: a restart file or ``fresh``, and its outcome
     (``ok``, ``unstable``, ``failed``, ``rejected`` for a restart it could not resume from, or
@@ -64,7 +70,7 @@ class ResumeHistory:
         resumed = [s for s in result.stages if s.startswith("resumed at step")]
         self.entries[-1].update(outcome=outcome, reason=reason, wall_time_s=result.wall_time,
                                 loop_time_s=result.loop_time, cpu_time_s=result.cpu_time, steps=result.steps,
-                                atom_steps=result.atom_steps,
+                                atom_steps=result.atom_steps, others_cpu_share=result.others_cpu_share,
                                 start_step=int(resumed[0].split()[-1]) if resumed else 0)
         self._save()
 
@@ -86,7 +92,7 @@ class ResumeHistory:
         return dataclasses.replace(
             last, wall_time=sum(e["wall_time_s"] for e in done), loop_time=sum(e["loop_time_s"] for e in done),
             steps=sum(steps), atom_steps=float(sum(steps) * particles) if lost else sum(e["atom_steps"] for e in done),
-            cpu_time=sum(e["cpu_time_s"] for e in done),
+            cpu_time=sum(e["cpu_time_s"] for e in done), others_cpu_share=_wall_weighted(done, "others_cpu_share"),
         ), lost
 
     def summary(self) -> str:
@@ -264,6 +270,9 @@ def build_run_dataset(config, run, name, workdir: Path, result: LammpsResult, se
         "atom_steps_per_second": result.atom_steps_per_second,
         "cpu_time_s": result.cpu_time,
         "atom_steps_per_cpu_second": result.atom_steps_per_cpu_second,
+        # other processes' CPU beside the run, a share of the machine's (shearcal.core.host_load;
+        # NaN under a cluster launcher): its timings are its own when this is small
+        "others_cpu_share": result.others_cpu_share,
         "mpi_ranks": result.ranks,
         # how the ranks started (runner.launcher) and, on a cluster, the SLURM job of this segment
         "mpi_launcher": result.launcher,

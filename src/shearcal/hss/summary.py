@@ -49,7 +49,7 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
         # runs made before the knob existed all used the paper's rolling stiffness (factor 1)
         row["rolling_stiffness_factor"] = float(attrs.get("derived_rolling_stiffness_factor", 1.0))
         for key in ("wall_time_s", "cpu_time_s", "atom_steps", "atom_steps_per_second", "atom_steps_per_cpu_second",
-                    "derived_shear_rate",
+                    "others_cpu_share", "derived_shear_rate",
                     "derived_inertial_number_rp", "derived_timestep", "derived_binary_collision_time"):
             row[key] = float(attrs.get(key, np.nan))
         for v in SUMMARY_VARIABLES:
@@ -89,6 +89,8 @@ def summarize_runs(paths: list[Path]) -> xr.Dataset:
             units = "1/s"
         elif key in ("atom_steps_per_second", "atom_steps_per_cpu_second"):
             units = "1/s"
+        elif key == "others_cpu_share":
+            long_name = "other processes' CPU beside the run, a share of the machine's (timings quotable when small)"
         attrs = {"long_name": long_name} if dtype is object else {"units": units, "long_name": long_name}
         data_vars[key] = ("run", np.array(values, dtype=dtype), attrs)
     return xr.Dataset(
@@ -122,6 +124,7 @@ SUMMARY_TABLE_COLUMNS = [
     ("inertial_number_literature", "I = gd d sqrt(rho/P)"), ("derived_shear_rate", "gamma_dot nominal [1/s]"),
     ("shear_rate_real", "gamma_dot real [1/s]"),
     ("wall_time_s", "wall [s]"), ("cpu_time_s", "CPU [s]"), ("atom_steps_per_cpu_second", "atom-steps/CPU-s"),
+    ("others_cpu_share", "others' CPU [share]"),
 ]
 
 
