@@ -143,6 +143,10 @@ def test_a_quiet_benchmark_says_so_and_a_busy_or_drifting_one_says_why_not():
     assert any("span 50%" in r for r in drift["reasons"])
     # the hypervisor's steal counts as not quiet too
     assert quietness(quiet_rows(steal=0.3))["reasons"]
+    # one repeat has no spread, and rows without the machine's counters say so in words
+    md = summary_markdown([row("plugin", "none", 1, 0, 7.0e6)], 0.05)
+    (line,) = [ln for ln in md.splitlines() if ln.startswith("**Machine")]
+    assert "one repeat per case (no spread to judge)" in line and "load not measured" in line and "n/a" not in line
 
 
 def test_host_counters_read_proc_stat_in_seconds():

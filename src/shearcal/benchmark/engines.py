@@ -217,9 +217,12 @@ def quietness(rows: list[dict]) -> dict:
 
 def _quietness_line(rows: list[dict]) -> str:
     q = quietness(rows)
-    pct = lambda x: "n/a" if not np.isfinite(x) else f"{x:.1%}"  # noqa: E731
-    numbers = (f"other processes' CPU at most {pct(q['others_cpu_share'])} of the machine during a case, steal "
-               f"{pct(q['steal_share'])}, repeats of a case within {pct(q['repeat_range'])} of their median")
+    load = (f"other processes' CPU at most {q['others_cpu_share']:.1%} of the machine during a case, steal "
+            f"{q['steal_share']:.1%}" if np.isfinite(q["others_cpu_share"])
+            else "the machine's load not measured (no /proc/stat, or ranks started by a cluster launcher)")
+    spread = (f"repeats of a case within {q['repeat_range']:.1%} of their median" if np.isfinite(q["repeat_range"])
+              else "one repeat per case (no spread to judge)")
+    numbers = f"{load}, {spread}"
     if q["reasons"]:
         return f"**Machine: not quiet; do not quote these rates.** {'; '.join(q['reasons'])}. ({numbers}.)"
     return f"**Machine: quiet** ({numbers})."
