@@ -191,6 +191,7 @@ def test_tiny_cell_torques_balance_and_every_output_is_there(tiny_cell):
         assert float(nc[name].sum()) * width == pytest.approx(1.0, rel=1e-6)
     assert math.isfinite(nc.attrs["mu_star_torque"]) and math.isfinite(nc.attrs["mu_star_local"])
     assert nc["time"].attrs["units"] == "s" and nc["rotation"].attrs["units"] == "deg"
+    assert 0.0 <= nc.attrs["others_cpu_share"] <= 1.0  # the machine's other load beside the run
 
 
 def test_head_speed_from_the_inertial_number_by_hand(smoke):

@@ -83,6 +83,7 @@ def consolidate_ft4(settings: dict, name: str, out_json: Path, log_file: Path, r
         record = {"consolidation": name, "status": status, "status_reason": reason,
                   **_consolidation_attrs(result.stages), "consolidation_wall_time_s": result.wall_time,
                   "consolidation_cpu_time_s": result.cpu_time, "consolidation_lammps_steps": result.steps,
+                  "consolidation_others_cpu_share": result.others_cpu_share,
                   "consolidation_atom_steps": result.atom_steps, "mpi_ranks": result.ranks,
                   "git_commit": git_commit(), "lammps_version": lammps_version(), "shearcal_version": __version__}
         atomic.write_text(out_json, json.dumps(record, indent=1, sort_keys=True) + "\n")
@@ -183,6 +184,7 @@ def run_ft4(settings: dict, name: str, out_nc: Path, log_file: Path, ranks: int,
             "started_utc": started,
             "wall_time_s": result.wall_time,
             "cpu_time_s": result.cpu_time,
+            "others_cpu_share": result.others_cpu_share,  # the machine's other load (core.host_load)
             "lammps_steps": result.steps,
             "atom_steps": result.atom_steps,
             "atom_steps_per_second": result.atom_steps_per_second,

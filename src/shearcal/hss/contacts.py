@@ -219,6 +219,7 @@ def run_network_contacts(settings: dict, name: str, hss_nc: Path, out_nc: Path, 
         ds.attrs.update(base_attrs)
         ds.attrs.update({
             "lammps_input": text, "wall_time_s": result.wall_time, "cpu_time_s": result.cpu_time,
+            "others_cpu_share": result.others_cpu_share,
             "dump_every_steps": numbers["dump_every"], "network_steps": numbers["network_steps"],
             "continuation_strain": settings["networks"]["strain"], "diameter_m": settings["material"]["diameter_m"],
             "engine": run["engine"], "sliding_friction": run["sliding_friction"],
