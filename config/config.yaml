@@ -310,6 +310,10 @@ cluster:                        # job sizes on a cluster (runner.launcher: srun)
   # docs/measured/default_engines.md) made requested runtimes 2.4x short: with the x2 safety
   # factor below, a job would have hit its time limit
   atom_steps_per_second_per_task: 3.0e6
+  # HSS runs of LAMMPS's own pair granular (engine: native): its shear loop is 2.60x (rolling
+  # none) and 3.13x (sds) slower than the plugin's (docs/measured/default_engines.md), so
+  # 3.0e6 / 3.13. At the plugin's rate a native job would ask for a third of the time it takes
+  native_atom_steps_per_second_per_task: 0.95e6
   # the FT4 cell: the default shear runs on 2 ranks, quiet, 4.1e6-4.8e6 atom-steps/s (bed and
   # head spheres; run.nc atom_steps_per_second, 2026-12-17): 2.4e6 per task at efficiency 0.9
   ft4_atom_steps_per_second_per_task: 2.4e6

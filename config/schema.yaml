@@ -425,7 +425,7 @@ properties:
   cluster:
     type: object
     additionalProperties: false
-    required: [srun_command, atom_steps_per_second_per_task, ft4_atom_steps_per_second_per_task, start_timeout_s, start_attempts, parallel_efficiency, atoms_per_task, min_tasks,
+    required: [srun_command, atom_steps_per_second_per_task, native_atom_steps_per_second_per_task, ft4_atom_steps_per_second_per_task, start_timeout_s, start_attempts, parallel_efficiency, atoms_per_task, min_tasks,
                max_tasks, runtime_safety_factor, runtime_min_minutes, runtime_max_minutes, setup_chunks,
                mem_mb_per_task, mem_mb_per_atom]
     description: >
@@ -449,6 +449,13 @@ properties:
           measured speed of one MPI rank over a whole HSS job [atom-steps/s] (run.nc
           atom_steps_per_cpu_second of the default profile's runs on this project's 2-core
           machine); runtime estimates divide by it
+      native_atom_steps_per_second_per_task:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e10
+        description: >
+          the same for HSS runs of engine 'native' (LAMMPS's pair granular, ~3x slower than the
+          plugin in the engine benchmark) [atom-steps/s]; their runtime estimates divide by it
       ft4_atom_steps_per_second_per_task:
         type: number
         exclusiveMinimum: 0

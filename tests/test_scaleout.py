@@ -56,6 +56,24 @@ def test_paper_run_size_by_hand():
     assert size.mem_mb_per_cpu == c["mem_mb_per_task"] + math.ceil(c["mem_mb_per_atom"] * 4000 / 4)
 
 
+def test_a_native_engine_run_asks_for_its_own_slower_rate():
+    """The default profile's N = 4000 engine reference (LAMMPS's pair granular, ~3x slower than
+    the plugin in the engine benchmark) is sized at the native rate, the plugin's twin at the
+    plugin's: the same work, runtimes in the ratio of the two rates."""
+    cfg = load_config(overrides=SRUN)
+    c = cfg["cluster"]
+    native = find_hss_run(cfg, "native-sds_mu0.25_mur0.2_eta0.3_E2.5e8_N4000_I1e-3")[1]
+    plugin = find_hss_run(cfg, "plugin-epsd_mu0.25_mur0.2_eta0.3_E2.5e8_N4000_I1e-3")[1]
+    assert estimated_atom_steps(cfg, native) == estimated_atom_steps(cfg, plugin)
+    n, p = hss_job_size(cfg, native), hss_job_size(cfg, plugin)
+    assert n.tasks == p.tasks == 4
+    assert n.estimated_seconds == pytest.approx(
+        estimated_atom_steps(cfg, native) / (c["native_atom_steps_per_second_per_task"] * 4 * c["parallel_efficiency"]))
+    assert n.estimated_seconds / p.estimated_seconds == pytest.approx(
+        c["atom_steps_per_second_per_task"] / c["native_atom_steps_per_second_per_task"])
+    assert n.estimated_seconds > 2.5 * p.estimated_seconds
+
+
 def test_size_clips_to_the_configured_bounds():
     cfg = load_config(PAPER, overrides={**SRUN, "cluster": {"max_tasks": 3, "runtime_max_minutes": 60}})
     run = find_hss_run(cfg, sorted(n for n in hss_runs_by_name(cfg) if "_N6000_" in n)[0])[1]

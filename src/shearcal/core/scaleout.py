@@ -55,12 +55,13 @@ def tasks_for(config: dict, particles: int) -> int:
     return int(min(c["max_tasks"], max(c["min_tasks"], math.ceil(particles / c["atoms_per_task"]))))
 
 
-def job_size(config: dict, particles: int, atom_steps: float) -> JobSize:
-    """Tasks, runtime and memory per CPU of a LAMMPS job of ``particles`` and ``atom_steps``."""
+def job_size(config: dict, particles: int, atom_steps: float, rate_key: str = "atom_steps_per_second_per_task") -> JobSize:
+    """Tasks, runtime and memory per CPU of a LAMMPS job of ``particles`` and ``atom_steps`` at the
+    measured rate ``cluster.<rate_key>`` (the plugin's HSS rate; the native engine's; the FT4 cell's)."""
     c = config["cluster"]
     tasks = tasks_for(config, particles)
     efficiency = 1.0 if tasks == 1 else c["parallel_efficiency"]
-    seconds = atom_steps / (c["atom_steps_per_second_per_task"] * tasks * efficiency)
+    seconds = atom_steps / (c[rate_key] * tasks * efficiency)
     minutes = math.ceil(seconds * c["runtime_safety_factor"] / 60.0)
     runtime = int(min(c["runtime_max_minutes"], max(c["runtime_min_minutes"], minutes)))
     mem = int(c["mem_mb_per_task"] + math.ceil(c["mem_mb_per_atom"] * particles / tasks))

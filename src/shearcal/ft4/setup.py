@@ -98,6 +98,4 @@ def ft4_job_size(config: dict, run: dict, phase: Literal["consolidation", "shear
     particles = setup.bed_particles_estimate + len(blade_positions(g)) + len(disc_positions(g))
     steps = (int(run["consolidate_chunk_steps"]) * int(run["consolidate_max_chunks"]) if phase == "consolidation"
              else setup.shear_steps)
-    rated = {**config, "cluster": {**config["cluster"],
-                                   "atom_steps_per_second_per_task": config["cluster"]["ft4_atom_steps_per_second_per_task"]}}
-    return job_size(rated, particles, float(particles) * steps)
+    return job_size(config, particles, float(particles) * steps, "ft4_atom_steps_per_second_per_task")

@@ -126,5 +126,7 @@ def estimated_atom_steps(config: dict, run: dict) -> float:
 
 
 def hss_job_size(config: dict, run: dict) -> JobSize:
-    """Tasks, runtime and memory per CPU of the HSS job of ``run`` (shearcal.core.scaleout)."""
-    return job_size(config, int(run["particles"]), estimated_atom_steps(config, run))
+    """Tasks, runtime and memory per CPU of the HSS job of ``run`` (shearcal.core.scaleout), at its
+    engine's measured rate: LAMMPS's own pair granular is ~3x slower than the plugin."""
+    rate = "native_atom_steps_per_second_per_task" if run["engine"] == "native" else "atom_steps_per_second_per_task"
+    return job_size(config, int(run["particles"]), estimated_atom_steps(config, run), rate)

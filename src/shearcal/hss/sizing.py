@@ -83,6 +83,7 @@ def sizing_markdown(config: dict) -> str:
     lines = [
         f"LAMMPS jobs of profile '{config['profile']}' on a cluster (runner.launcher srun): "
         f"{c['atom_steps_per_second_per_task']:.3g} atom-steps/s per task (HSS), "
+        f"{c['native_atom_steps_per_second_per_task']:.3g} (HSS, native engine), "
         f"{c['ft4_atom_steps_per_second_per_task']:.3g} (FT4 cell), parallel efficiency "
         f"{c['parallel_efficiency']}, {c['atoms_per_task']} particles per task, runtime x{c['runtime_safety_factor']} "
         f"(min {c['runtime_min_minutes']}, max {c['runtime_max_minutes']} min)",
