@@ -453,6 +453,7 @@ properties:
         type: number
         exclusiveMinimum: 0
         maximum: 1.0e10
+        default: 0.95e6
         description: >
           the same for HSS runs of engine 'native' (LAMMPS's pair granular, ~3x slower than the
           plugin in the engine benchmark) [atom-steps/s]; their runtime estimates divide by it
