@@ -164,3 +164,25 @@ def test_a_form_that_does_not_fit_falls_back_to_point_wise():
     pts = knob_points(s, "youngs_modulus_Pa", "max")
     assert all(p.trend == "point-wise" for p in pts)
     assert pts[0].bound == pytest.approx(abs(pts[0].error) + pts[0].error_se)
+
+
+def test_trade_figure_names_each_knob_and_says_where_a_knob_measures_no_packing(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from shearcal.convergence import trade
+
+    kept = {}
+    monkeypatch.setattr(trade.atomic, "save_figure", lambda fig, path: kept.setdefault("fig", fig))
+    P = trade.KnobPoint
+    knobs = {"timestep_fraction": [P("timestep_fraction", 0.5, 0.004, 0.002, 2e8, False, 0.001, 0.0005, 0.02, 0.01),
+                                   P("timestep_fraction", 0.1, 0.0, 0.0, 1e9, True, 0.0, 0.0, 0.0, 0.0)],
+             # the run-length knob comes from one run's mu* series: no phi or C per window
+             "strain": [P("strain", 2.0, 0.003, 0.002, 2e9, False), P("strain", 6.0, 0.0, 0.0, 6e9, True)]}
+    trade.plot_trade(knobs, 0.01, tmp_path / "t.png", timestep_rule="rayleigh")
+    axes = kept["fig"].axes
+    titles = [ax.get_title() for ax in axes if ax.get_title()]
+    assert titles == ["run length: total strain [1]", r"time step $\Delta t / T_R$ [1]"]
+    texts = [[t.get_text() for t in ax.texts if "not measured" in t.get_text()] for ax in axes]
+    # rows: mu*, phi, C; columns: strain, timestep. Only the strain's phi and C panels say so
+    assert [bool(t) for t in texts] == [False, False, True, False, True, False]
+    plt.close(kept["fig"])

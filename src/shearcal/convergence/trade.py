@@ -233,12 +233,27 @@ def paper_cost(config: dict) -> float:
     return float(s.shear_steps * run["particles"])
 
 
+# the panels' titles: what a knob is, in words, with its symbol and unit
+_KNOB_TITLES = {"inertial_number": r"shear rate: inertial number $I$ [1]", "particles": r"particle number $N$ [1]",
+                "youngs_modulus_Pa": r"Young's modulus $E$ [Pa]", "strain": "run length: total strain [1]",
+                "rolling_stiffness_factor": r"rolling stiffness factor $k_r / k_r^{paper}$ [1]"}
+_TIMESTEP_UNITS = {"rayleigh": r"$\Delta t / T_R$", "t_bc": r"$\Delta t / t_{bc}$"}
+
+
+def knob_title(name: str, timestep_rule: str | None = None) -> str:
+    """A knob's panel title (its config name when it has none)."""
+    if name == "timestep_fraction":
+        return f"time step {_TIMESTEP_UNITS.get(timestep_rule, '(fraction of its rule)')} [1]"
+    return _KNOB_TITLES.get(name, name)
+
+
 def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
-               cases: dict[str, dict[str, list[KnobPoint]]] | None = None) -> None:
+               cases: dict[str, dict[str, list[KnobPoint]]] | None = None, timestep_rule: str | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import LogLocator
 
     names = sorted(knobs)
     rows = [("error", "error_se", r"$\mu^* - \mu^*_{ref}$ [1]"), ("phi_error", "phi_error_se", r"$\phi - \phi_{ref}$ [1]"),
@@ -250,8 +265,10 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
         for row, (val, se, label) in enumerate(rows):
             ax = axes[row][col]
             if row == 0:
-                ax.axhspan(-tolerance, tolerance, color="tab:green", alpha=0.15, lw=0)
-                ax.set_title(name + (" (law; not traded)" if name in LAW_KNOBS else ""), fontsize=9)
+                ax.axhspan(-tolerance, tolerance, color="tab:green", alpha=0.15, lw=0,
+                           label=f"tolerance +-{tolerance:g}" if col == 0 else None)
+                ax.set_title(knob_title(name, timestep_rule) + ("\n(law; not traded)" if name in LAW_KNOBS else ""),
+                             fontsize=9)
             ys = [getattr(p, val) for p in pts]
             # a law knob costs the same at every setting: plot it against the setting instead
             xs = [p.setting if name in LAW_KNOBS else p.atom_steps for p in pts]
@@ -262,14 +279,19 @@ def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
                     cp = case_knobs[name]
                     ax.errorbar([p.atom_steps for p in cp], [getattr(p, val) for p in cp],
                                 yerr=[getattr(p, se) for p in cp], marker="s", capsize=3, lw=1, ls="--", label=case)
-                    if row == 0:
-                        ax.legend(fontsize=7)
+            if row == 0 and (cases or col == 0):
+                ax.legend(fontsize=7)
+            if pts and not any(math.isfinite(y) for y in ys):
+                ax.text(0.5, 0.5, "not measured\nby this knob", transform=ax.transAxes, ha="center", va="center",
+                        fontsize=8, color="0.4")
             ax.axhline(0.0, color="0.6", lw=0.6)
             for p, x, y in zip(pts, xs, ys):
                 ax.annotate(f"{p.setting:.3g}", (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
             ax.set_xscale("log")
+            # a span under a decade labels its minor ticks: 2 and 5 only, or 2, 3, 4 and 6 overlap
+            ax.xaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
             if row == len(rows) - 1:
-                ax.set_xlabel(f"{name} [1]" if name in LAW_KNOBS else "cost [atom-steps of shear]")
+                ax.set_xlabel(knob_title(name) if name in LAW_KNOBS else "cost [atom-steps of shear]")
             if col == 0:
                 ax.set_ylabel(label)
     atomic.save_figure(fig, out_png)
@@ -325,6 +347,6 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
         for case, case_knobs in [("base", knobs), *cases.items()] for pts in case_knobs.values() for p in pts
     ], fieldnames=["case", "knob", "setting", "mu_star_error", "error_se", "mu_star_bias", "bias_se", "bound", "trend",
                    "phi_error", "phi_error_se", "C_error", "C_error_se", "atom_steps", "is_reference"])
-    plot_trade(knobs, spec["tolerance_mu_star"], out_png, cases)
+    plot_trade(knobs, spec["tolerance_mu_star"], out_png, cases, config["hss"]["defaults"].get("timestep_rule"))
     atomic.write_text(out_yaml, yaml.safe_dump(best, sort_keys=False))
     return best
