@@ -253,6 +253,10 @@ def models_markdown(ft4: dict, rows: list[dict]) -> str:
     return "\n".join(lines) + ("\n" if lines else "")
 
 
+# what each part of a legend entry is (_label's order)
+_LEGEND_TITLE = r"($\mu$, $\mu_r$), loading, head speed, model"
+
+
 def _label(r: dict) -> str:
     """A run's legend entry: pair, loading, head speed (the 3 and 1 RPM runs of a pair differ only
     there) and tag."""
@@ -265,12 +269,18 @@ def _ok(rows):
     return [r for r in rows if r["status"] == "ok"]
 
 
+def _legend_below(fig, ax, title: str = _LEGEND_TITLE, ncols: int = 1) -> None:
+    """The runs' legend under the axes, so that at column width it covers no curve."""
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", fontsize=6, title=title,
+               title_fontsize=6, ncols=ncols)
+
+
 def _empty(ax, text="no run of this stage is ok"):
     ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes)
 
 
 def figure9(rows: list[dict], path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(3.5, 3.0), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(3.5, 4.6), constrained_layout=True)
     for r in _ok(rows):
         if "force_pdf" in r["ds"]:
             ax.loglog(r["ds"]["force_bin"], r["ds"]["force_pdf"], marker=".", label=_label(r))
@@ -278,7 +288,7 @@ def figure9(rows: list[dict], path: Path) -> None:
     ax.set_ylabel("PDF [1]")
     ax.set_title("Contact forces, cell shear zone", fontsize=9)
     if ax.lines:
-        ax.legend(fontsize=6)
+        _legend_below(fig, ax)
     else:
         _empty(ax)
     atomic.save_figure(fig, path)
@@ -310,7 +320,7 @@ def figure10(rows: list[dict], path: Path) -> None:
 
 
 def figure11(rows: list[dict], path: Path, mu_star_exp: tuple[float, float] | None) -> None:
-    fig, ax = plt.subplots(figsize=(3.5, 3.0), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(3.5, 4.6), constrained_layout=True)
     for r in _ok(rows):
         if "local_friction" in r["ds"]:
             ax.plot(r["ds"]["rho_star"], r["ds"]["local_friction"], marker="o", ms=3, label=_label(r))
@@ -321,7 +331,7 @@ def figure11(rows: list[dict], path: Path, mu_star_exp: tuple[float, float] | No
     ax.set_ylabel(r"$\langle\tau_{\theta z}\rangle / \langle P_{local}\rangle$ [1]")
     ax.set_xlim(0, 1)
     if len(ax.lines):
-        ax.legend(fontsize=6)
+        _legend_below(fig, ax)
     else:
         _empty(ax)
     atomic.save_figure(fig, path)
@@ -329,7 +339,7 @@ def figure11(rows: list[dict], path: Path, mu_star_exp: tuple[float, float] | No
 
 
 def figure12(rows: list[dict], path: Path) -> None:
-    fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.0), constrained_layout=True)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(7.0, 3.9), constrained_layout=True)
     for r in rows:
         ds = r["ds"]
         if "coordination_number" not in ds:
@@ -344,7 +354,7 @@ def figure12(rows: list[dict], path: Path) -> None:
     for ax in (a, b):
         ax.set_xlim(0, 1)
     if a.lines:
-        b.legend(fontsize=6)
+        _legend_below(fig, b, _LEGEND_TITLE + ", status", ncols=2)
     else:
         _empty(a, "no profile")
     atomic.save_figure(fig, path)
