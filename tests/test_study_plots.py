@@ -57,3 +57,16 @@ def test_a_setting_that_follows_from_the_plotted_one_is_not_a_series():
     (ax,) = fig.axes
     assert [xs for xs, _ in _our_lines(ax)] == [[2.5e7, 2.5e8, 2.5e9]]
     assert ax.get_xscale() == "log" and "Young's modulus" in ax.get_xlabel()
+
+
+def test_runs_shared_by_every_model_are_drawn_in_each_panel():
+    # Table 7: the mu_r = 0 runs are one set for all models, under their own column
+    rows = [_row(m, mu, mu_r, 0.3 + mu / 2 + mu_r) for m in ("CDT", "EPSD2") for mu in (0.15, 0.45) for mu_r in (0.05, 0.1)]
+    rows += [_row("all models (mu_r = 0)", mu, 0.0, 0.3 + mu / 2) for mu in (0.15, 0.45)]
+    fig = study_figure(rows, "t")
+    panels = [ax for ax in fig.axes if ax.get_visible() and ax.get_title()]
+    assert sorted(ax.get_title() for ax in panels) == ["CDT", "EPSD2"]
+    for ax in panels:
+        lines = _our_lines(ax)
+        assert len(lines) == 3  # mu_r = 0, 0.05, 0.1
+        assert [0.3 + 0.15 / 2, 0.3 + 0.45 / 2] in [ys for _, ys in lines]

@@ -56,6 +56,15 @@ def study_figure(rows: list[dict], title: str):
         ax.legend(fontsize=7)
         fig_title = title
     else:
+        # a group at one level of the series that no other group has (Table 7's mu_r = 0 row,
+        # 'all models') is the same runs for every model: drawn in each panel, not a panel of its own
+        def level_set(rs):
+            return {r[series_key] for r in rs}
+        shared = [g for g, rs in groups.items() if len(level_set(rs)) == 1
+                  and not level_set(rs) & set().union(*(level_set(o) for h, o in groups.items() if h != g))]
+        if len(shared) < len(groups):
+            common = [r for g in shared for r in groups.pop(g)]
+            groups = {g: rs + common for g, rs in groups.items()}
         ncols = min(2, max(len(groups), 1))
         nrows = max(math.ceil(len(groups) / ncols), 1)
         fig, grid = plt.subplots(nrows, ncols, figsize=(3.5 * ncols, 2.8 * nrows + 0.6), sharex=True, sharey=True,
