@@ -186,3 +186,17 @@ def test_trade_figure_names_each_knob_and_says_where_a_knob_measures_no_packing(
     # rows: mu*, phi, C; columns: strain, timestep. Only the strain's phi and C panels say so
     assert [bool(t) for t in texts] == [False, False, True, False, True, False]
     plt.close(kept["fig"])
+
+
+def test_the_time_step_title_names_the_rule_its_study_runs_under():
+    from shearcal.convergence.trade import _timestep_rule, knob_title
+
+    config = {"hss": {"defaults": {"timestep_rule": "rayleigh"}},
+              "convergence": {"knobs": {"timestep_fraction": {"study": "dt"}}},
+              "studies": {"dt": {"base": {}, "vary": [[{"timestep_fraction": 0.1}, {"timestep_fraction": 0.5}]]}}}
+    assert knob_title("timestep_fraction", _timestep_rule(config)) == r"time step $\Delta t / T_R$ [1]"
+    config["studies"]["dt"]["base"] = {"timestep_rule": "t_bc"}  # the study's own rule wins
+    assert knob_title("timestep_fraction", _timestep_rule(config)) == r"time step $\Delta t / t_{bc}$ [1]"
+    config["studies"]["dt"]["vary"][0][1]["timestep_rule"] = "rayleigh"  # mixed: no single unit
+    assert _timestep_rule(config) is None
+    assert "fraction of its rule" in knob_title("timestep_fraction", None)

@@ -247,6 +247,18 @@ def knob_title(name: str, timestep_rule: str | None = None) -> str:
     return _KNOB_TITLES.get(name, name)
 
 
+def _timestep_rule(config: dict) -> str | None:
+    """The rule the time-step knob's study runs under (its base and vary over hss.defaults), or
+    None when its runs mix rules or there is no such knob."""
+    knob = config["convergence"]["knobs"].get("timestep_fraction")
+    if not knob:
+        return None
+    spec = (config.get("studies") or {}).get(knob["study"]) or {}
+    rule = (spec.get("base") or {}).get("timestep_rule", config["hss"]["defaults"].get("timestep_rule"))
+    rules = {entry.get("timestep_rule", rule) for axis in spec.get("vary") or [] for entry in axis} or {rule}
+    return rules.pop() if len(rules) == 1 else None
+
+
 def plot_trade(knobs: dict[str, list[KnobPoint]], tolerance: float, out_png,
                cases: dict[str, dict[str, list[KnobPoint]]] | None = None, timestep_rule: str | None = None) -> None:
     import matplotlib
@@ -347,6 +359,6 @@ def run_convergence(config: dict, summaries: dict[str, str], out_yaml, out_csv, 
         for case, case_knobs in [("base", knobs), *cases.items()] for pts in case_knobs.values() for p in pts
     ], fieldnames=["case", "knob", "setting", "mu_star_error", "error_se", "mu_star_bias", "bias_se", "bound", "trend",
                    "phi_error", "phi_error_se", "C_error", "C_error_se", "atom_steps", "is_reference"])
-    plot_trade(knobs, spec["tolerance_mu_star"], out_png, cases, config["hss"]["defaults"].get("timestep_rule"))
+    plot_trade(knobs, spec["tolerance_mu_star"], out_png, cases, _timestep_rule(config))
     atomic.write_text(out_yaml, yaml.safe_dump(best, sort_keys=False))
     return best
