@@ -298,3 +298,13 @@ def test_a_pre_shear_stress_other_than_the_runs_pressure_is_refused(tmp_path):
 def test_a_yield_locus_file_and_a_mu_star_file_together_are_refused(tmp_path):
     with pytest.raises(ConfigError, match="keep one of them"):
         load_config(_calibration_with(tmp_path, FIVE, file="data/experimental/synthetic_smoke/shear_test.yaml"))
+
+
+def test_a_cohesion_within_its_se_of_zero_leaves_ffc_unbounded_above():
+    """c = +5 +- ~15 Pa: a third of the draws have no positive UYS, so ffc has no upper bound; its
+    +- must say so (infinite), never a finite width of the draws that happened to be cohesive."""
+    sigma = np.array([1000.0, 2000.0, 3000.0, 4000.0])
+    fit = fit_yield_locus(sigma, 0.45 * sigma + 5.0, [15.0] * 4, 5000.0, 2150.0, tau_pre_pm=20.0)
+    assert 0 < fit.cohesion_Pa < 2 * fit.cohesion_se_Pa
+    assert math.isfinite(fit.ffc) and fit.ffc_se == math.inf
+    assert any("within 2 SE of zero" in w for w in fit.warnings)

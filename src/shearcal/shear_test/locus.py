@@ -165,10 +165,14 @@ def _checked(name: str, values, positive: bool = False) -> np.ndarray:
 
 
 def _half_width(draws: np.ndarray) -> float:
-    """Half the 16-84 percentile range of the finite draws: the SD for a normal spread, and still
-    a width when ffc's draws have a heavy tail (c near zero)."""
-    good = draws[np.isfinite(draws)]
-    return float(np.subtract(*np.percentile(good, [84, 16])) / 2) if good.size > 1 else math.nan
+    """Half the 16-84 percentile range of the draws (NaN ones left out): the SD for a normal
+    spread, and still a width when ffc's draws have a heavy tail (c near zero); infinite when
+    more than 16 % of the draws are (ffc: a UYS that may be zero)."""
+    good = draws[~np.isnan(draws)]
+    if good.size <= 1:
+        return math.nan
+    hi, lo = np.percentile(good, [84, 16], method="inverted_cdf")
+    return math.inf if math.isinf(hi) else float(hi - lo) / 2
 
 
 def fit_yield_locus(sigma_n, tau, tau_pm, sigma_pre: float, tau_pre: float,
@@ -249,7 +253,9 @@ def fit_yield_locus(sigma_n, tau, tau_pm, sigma_pre: float, tau_pre: float,
         warnings.append(f"{lost:.0%} of the Monte Carlo draws put the pre-shear point above the locus (left out): "
                         "the MPS and phi_e uncertainties are understated")
     with np.errstate(divide="ignore", invalid="ignore"):
-        ffc_d = np.where(uys_d > 0, mps_d / uys_d, np.nan)
+        # a draw with UYS <= 0 has no finite ffc: unbounded above, not left out (left out, a
+        # cohesion within its SE of zero would read a finite, far too narrow ffc +-)
+        ffc_d = np.where(uys_d > 0, mps_d / uys_d, np.inf)
         phi_e_d = np.degrees(np.arcsin(r_d / s_d))
 
     return YieldLocus(
