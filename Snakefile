@@ -28,7 +28,7 @@ from shearcal.workflow_support import (as_json, benchmark_settings, calibration_
                                        config_hash, convergence_settings, network_analysis_settings, network_settings,
                                        BENCHMARK_FILES, benchmark_dir, cost_settings, report_inputs, report_settings,
                                        ft4_cell_size_settings, ft4_consolidation_of, ft4_consolidation_settings, ft4_hss_runs, ft4_settings, snapshot_selection, ft4_table_settings, hss_settings, load_workflow_config, study_settings, replicas_settings, replica_run_names, unreadable_outputs, unreadable_outputs_message, forced_files, source_path,
-                                       wall_friction_settings, wall_friction_uses_calibration)
+                                       wall_friction_settings, wall_friction_uses_calibration, calibration_locus_settings)
 
 # The base of every profile; overlays (--configfile) and --config are layered on it in
 # Snakemake's order by load_workflow_config, which reads and validates them itself.
@@ -118,4 +118,4 @@ rule all:
         rules.reproduction_report.output,
         rules.cost_ledger.output,
         # a figure of every run the calibration's design proposed
-        lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w) + e_report_runs(w)],
+        lambda w: [p.replace("run.nc", "timeseries.png") for p in final_runs(w) + e_report_runs(w) + verification_runs(w)],

@@ -137,6 +137,7 @@ shear_test:
   pre_shear_stresses_Pa: [5000.0, 9000.0]
   normal_stress_fractions: [0.8, 0.6, 0.4, 0.2]
   seeds: [4242, 10007, 20011]   # three packings per test: a locus' points share one (repeated samples)
+  calibrated_pair: {mu_r_offsets: [-0.08, 0.08]}   # issue 28 items 5-6: wide enough that the line outruns the seeds scatter
 # Calibration of glass beads (paper section 5.2): numerics from the default profile's measured
 # trade (docs/measured/default_trade.csv), at the material's E (a calibrated mu_r belongs to the
 # E it was calibrated at: EPSD's k_r follows k_n).
@@ -160,6 +161,7 @@ calibration:
   max_runs: 16
   target_sd_mu_r: 0.005
   report_E: [2.5e+7, 2.5e+9]    # what softer or stiffer particles would need
+  verification_seeds: [4242, 10007, 20011]   # the calibrated pair run on three packings (4242: hss.defaults')
 sweep:                          # paper Fig. 7: the grid on the calibration's numerics
   mu: [0.05, 0.15, 0.25, 0.35, 0.45]
   mu_r: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25]
@@ -234,6 +236,10 @@ report:                         # the reproduction report (rule report) and docs
     calibration.md: calibration/calibration.md
     calibration_figure7.png: calibration/figure7.png
     calibration_map.png: calibration/map.png
+    calibration_verification.md: calibration/verification.md   # the calibrated pair run directly (issue 27.6)
+    calibration_locus.md: calibration/locus/locus.md      # mu_r from the locus slope beside the steady ratio (issue 28.5-6)
+    calibration_locus.png: calibration/locus/locus_calibration.png
+    yield_locus_calibrated.png: calibration/locus/yield_locus_calibrated.png
     sweep.md: sweep/sweep.md
     figure7.png: sweep/figure7.png
 ft4:                            # the FT4 shear cell (paper sections 2.2, 4.2; Table 6, Figs. 9-12): see README

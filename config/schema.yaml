@@ -202,6 +202,15 @@ properties:
         default: 0.005
         description: "stop once the emulator's SD of the calibrated mu_r is at most this [1]"
       seed: {type: integer, minimum: 0, default: 7, description: "seed of the space-filling start and the emulator fit"}
+      verification_seeds:
+        type: array
+        uniqueItems: true
+        items: {type: integer, minimum: 1, maximum: 900000000}
+        default: []
+        description: >
+          insertion seeds [1] of the verification runs: the calibrated pair run once per seed (new
+          packings) on the calibration's base, their mu* beside mu*_exp and beside the emulator's
+          prediction there (rule calibration_verification, target calibrate; none: not run)
       report_E:
         type: array
         items: {type: number, exclusiveMinimum: 0, maximum: 1.0e+13}
@@ -335,6 +344,25 @@ properties:
         maximum: 0.2
         default: 0.02
         description: "|sigma_zz/sigma_n - 1| at which the unloading stops and the shear point starts [1]"
+      calibrated_pair:
+        type: object
+        additionalProperties: false
+        required: [mu_r_offsets]
+        description: >
+          the shear test at the calibrated pair (needs a calibration section; rule
+          calibration_locus, target shear_test): the calibrated pair at every pre-shear stress
+          and at the calibration's pressure, and rolling frictions either side at the
+          calibration's pressure, each with every seed; mu_r calibrated on the locus slope beside
+          mu_r calibrated on the pre-shear's steady ratio, from the same runs
+        properties:
+          mu_r_offsets:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            description: >
+              rolling frictions beside the calibrated one, as offsets from it [1] (snapped into the
+              calibration's mu_r_range): the line of each reading against mu_r needs two
+            items: {type: number, minimum: -1, maximum: 1, not: {const: 0}}
 
   networks:
     type: object

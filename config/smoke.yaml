@@ -82,6 +82,7 @@ calibration:                    # the loop end to end on tiny systems: start, tw
   max_runs: 8
   max_iterations: 3
   report_E: [2.5e+7]
+  verification_seeds: [4242]   # one packing: the DAG path (the scatter of several: unit-tested)
 sweep:                          # a 2 x 2 corner
   mu: [0.15, 0.35]
   mu_r: [0.0, 0.2]
@@ -91,6 +92,9 @@ shear_test:                     # one pair, one pre-shear stress, one packing, t
   pre_shear_stresses_Pa: [5000.0]
   normal_stress_fractions: [0.8, 0.6, 0.4]
   seeds: null                   # one packing (hss.defaults' seed): the pooling is unit-tested
+  # two rolling frictions, the smallest line; wide, as one 300-sphere packing's SE is: at +0.05 (mu_r 0.195)
+  # neither reading's line was 2 SE from flat, and that pre-shear had not settled at 1.5 strain
+  calibrated_pair: {mu_r_offsets: [-0.15]}
 replicas:                       # one pair, three packings: the stage's path (tested apart, not in all)
   pairs: [[0.25, 0.0]]
   seeds: [4242, 10007, 20011]

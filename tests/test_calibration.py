@@ -190,7 +190,7 @@ def test_an_unstable_run_is_left_out_and_never_proposed_again(tmp_path):
 
 
 def test_the_e_report_line_inverts_to_the_known_root():
-    from shearcal.calibration.stage import invert_line
+    from shearcal.core.statistics import invert_line
 
     x = np.array([0.15, 0.2, 0.25])
     root, se, slope = invert_line(x, 0.3 + 0.6 * x, np.full(3, 0.002), 0.43)

@@ -130,3 +130,17 @@ def test_the_default_plan_names_the_replicas_outside_all():
     base_seed_runs = {f"hss/{hss_run_name(r)}.tsv" for runs in replica_runs(cfg).values() for r in runs
                       if r["seed"] == cfg["hss"]["defaults"]["seed"]}
     assert len(base_seed_runs) == len(cfg["replicas"]["pairs"]) and not base_seed_runs & set(files)
+
+
+def test_a_shear_test_no_plan_names_is_the_calibrated_pairs_checkpointed_stage_and_counted(tmp_path):
+    """The shear tests around the calibrated pair are known only once the calibration has run:
+    their benchmark files are listed as that checkpointed stage's, and count toward all's total."""
+    from shearcal.report.cost import UNPLANNED_SHEAR
+
+    _bench(tmp_path / "shear_test/pre1.tsv", (600.0, 100.0, 1200.0))  # the config's own pre-shear
+    _bench(tmp_path / "shear_test/near.tsv", (1200.0, 100.0, 2400.0))  # one the design proposed
+    stages = {"shear test": ["shear_test/pre1.tsv"]}
+    jobs = job_table(tmp_path, stages)
+    assert dict(zip(jobs.job, jobs.stage)) == {"shear_test/pre1.tsv": "shear test", "shear_test/near.tsv": UNPLANNED_SHEAR}
+    summary = stage_summary(jobs, list(stages))
+    assert summary.loc["total"].wall_h == pytest.approx(0.5)

@@ -32,10 +32,10 @@ QUOTES = [
      "docs/measured/default_replicas.md", rf"Stated SE \(tau/sigma_zz\): optimistic: the replicas scatter "
                                          rf"(?P<ratio>{NUM})x the stated SE"),
     # calibration: the design and the result (the snapshot of the complete default `all`)
-    ("README.md", rf"design of (?P<it>\d+) iterations, (?P<runs>\d+) runs \(simulation SD of mu_r (?P<sd>{NUM}) <= "
-                  rf"(?P<target>{NUM})\)",
-     CAL, rf"Design: (?P<it>\d+) iterations, (?P<runs>\d+) runs; stopped: simulation SD of mu_r (?P<sd>{NUM}) <= "
-          rf"target (?P<target>{NUM})"),
+    ("README.md", rf"design of (?P<it>\d+) iterations, (?P<runs>\d+) runs \(stopped at the run budget; simulation SD of "
+                  rf"mu_r (?P<sd>{NUM})\)",
+     CAL, rf"Design: (?P<it>\d+) iterations, (?P<runs>\d+) runs; stopped: run budget reached \(\d+ >= max_runs \d+\); "
+          rf"simulation SD of mu_r (?P<sd>{NUM})"),
     ("README.md", rf"mu_r = (?P<mu_r>{NUM}) \+- (?P<pm>{NUM}) \(68%\) at mu = (?P<mu>{NUM}) \(tau/sigma_zz; "
                   rf"(?P<tau_p>{NUM}) with tau/P\)",
      CAL, rf"\*\*mu_r = (?P<mu_r>{NUM}) \+- (?P<pm>{NUM})\*\* \(68%;.*?\) at the sliding test's mu = (?P<mu>{NUM}),"

@@ -45,6 +45,14 @@ def _settings(args, from_config) -> dict:
     return from_config(load_config(*args.config))
 
 
+def _design_parser(sub, name: str, help_text: str) -> None:
+    """A checkpoint after the calibration: its settings, calibration.nc in, the design's YAML out."""
+    p = sub.add_parser(name, help=help_text)
+    _add_settings(p)
+    p.add_argument("--calibration", required=True, help="the calibration's calibration.nc")
+    p.add_argument("--out", required=True, help="the design's YAML")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="shearcal")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -202,6 +210,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--design", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("runs", nargs="*")
+    _design_parser(sub, "calibration-verification-design", "the calibrated pair's verification runs")
+    p = sub.add_parser("calibration-verification", help="the calibrated pair run directly, beside mu*_exp")
+    _add_settings(p)
+    p.add_argument("--calibration", required=True, help="the calibration's calibration.nc")
+    p.add_argument("--design", required=True, help="calibration-verification-design's YAML")
+    p.add_argument("--out-md", required=True)
+    p.add_argument("--out-nc", required=True)
+    p.add_argument("runs", nargs="*", help="the verification runs' run.nc")
+    _design_parser(sub, "calibration-locus-design", "the shear tests around the calibrated pair")
+    p = sub.add_parser("calibration-locus", help="mu_r from the yield-locus slope beside mu_r from the steady ratio")
+    _add_settings(p)
+    p.add_argument("--calibration", required=True, help="the calibration's calibration.nc")
+    p.add_argument("--design", required=True, help="calibration-locus-design's YAML")
+    for flag in ("--out-md", "--out-nc", "--out-png", "--out-loci-png"):
+        p.add_argument(flag, required=True)
+    p.add_argument("loci", nargs="*", help="the design's locus.nc files")
     p = sub.add_parser("benchmark", help="atom-steps/s of the HSS shear stage per engine and layout")
     _add_settings(p)
     p.add_argument("--out", required=True, help="CSV to write")
@@ -473,6 +497,48 @@ def _calibration_e_report(args) -> int | None:
                    [Path(r) for r in args.runs], Path(args.out)))
 
 
+def _calibration_verification_design(args) -> int | None:
+    """`python -m shearcal calibration-verification-design`"""
+    from shearcal import workflow_support as ws
+
+    from shearcal.calibration.verification import design
+
+    record = design(_settings(args, ws.calibration_settings_of), Path(args.calibration), Path(args.out))
+    print(f"{len(record['proposals'])} verification run(s) {record.get('reason', '')}".rstrip())
+
+
+def _calibration_verification(args) -> int | None:
+    """`python -m shearcal calibration-verification`"""
+    from shearcal import workflow_support as ws
+
+    from shearcal.calibration.verification import report
+
+    report(_settings(args, ws.calibration_settings_of), Path(args.calibration), Path(args.design),
+           [Path(p) for p in args.runs], Path(args.out_md), Path(args.out_nc))
+    print(Path(args.out_md).read_text())
+
+
+def _calibration_locus_design(args) -> int | None:
+    """`python -m shearcal calibration-locus-design`"""
+    from shearcal import workflow_support as ws
+
+    from shearcal.calibration.locus import design
+
+    record = design(_settings(args, ws.calibration_locus_settings), Path(args.calibration), Path(args.out))
+    print(f"{len(record['proposals'])} shear test(s) around the calibrated pair {record.get('reason', '')}".rstrip())
+
+
+def _calibration_locus(args) -> int | None:
+    """`python -m shearcal calibration-locus`"""
+    from shearcal import workflow_support as ws
+
+    from shearcal.calibration.locus import report
+
+    report(_settings(args, ws.calibration_locus_settings), Path(args.calibration), Path(args.design),
+           [Path(p) for p in args.loci], Path(args.out_md), Path(args.out_nc), Path(args.out_png), Path(args.out_loci_png))
+    print(Path(args.out_md).read_text())
+
+
 def _calibration_numerics_check(args) -> int | None:
     """`python -m shearcal calibration-numerics-check`"""
     from shearcal import workflow_support as ws
@@ -542,6 +608,10 @@ COMMANDS = {
     "convergence": _convergence,
     "calibration-e-design": _calibration_e_design,
     "calibration-e-report": _calibration_e_report,
+    "calibration-verification-design": _calibration_verification_design,
+    "calibration-verification": _calibration_verification,
+    "calibration-locus-design": _calibration_locus_design,
+    "calibration-locus": _calibration_locus,
     "calibration-numerics-check": _calibration_numerics_check,
     "calibration-iteration": _calibration_stage,
     "calibration": _calibration_stage,

@@ -149,6 +149,7 @@ def convergence_settings(config: dict) -> dict:
 CALIBRATION_JOB_KEYS = {
     "iteration": ("initial_runs", "batch", "max_runs", "max_iterations", "target_sd_mu_r"),
     "e_report": ("report_E",),
+    "verification": ("verification_seeds",),
 }
 
 
@@ -156,7 +157,7 @@ def calibration_settings_of(config: dict, job: str | None = None) -> dict:
     """The settings of a calibration job (``job``: iteration, final, sweep, numerics_check,
     e_design, e_report; None: every key, for the command line): the measurements, the design's
     base and ranges, and the keys of CALIBRATION_JOB_KEYS that are ``job``'s."""
-    own = {"e_design": "e_report"}.get(job, job)
+    own = {"e_design": "e_report", "verification_design": "verification"}.get(job, job)
     cal = {k: v for k, v in config["calibration"].items()
            if job is None or not any(k in keys for j, keys in CALIBRATION_JOB_KEYS.items() if j != own)}
     out = {**common_settings(config), "profile": config["profile"], "hss": {"defaults": config["hss"]["defaults"]},
@@ -164,6 +165,15 @@ def calibration_settings_of(config: dict, job: str | None = None) -> dict:
     if job in (None, "sweep"):
         out["sweep"] = config.get("sweep") or {}
     return out
+
+
+def calibration_locus_settings(config: dict) -> dict:
+    """The shear tests at the calibrated pair (shearcal.calibration.locus): the calibration's
+    measurements, base and box, and the shear test's section (its base, seeds, stresses)."""
+    spec = config["shear_test"]
+    # the keys the design and the report read: a change to the stage's own pairs reruns neither
+    return {**calibration_settings_of(config, "locus"),
+            "shear_test": {k: spec[k] for k in ("base", "seeds", "pre_shear_stresses_Pa", "calibrated_pair") if k in spec}}
 
 
 def replicas_settings(config: dict) -> dict:
@@ -257,7 +267,8 @@ def report_plan(config: dict) -> dict:
             "networks": bool((config.get("networks") or {}).get("runs")),
             "ft4": bool(config.get("ft4")), "wall_friction": bool(config.get("wall_friction")),
             "shear_test": bool(config.get("shear_test")),
-            "stress_control": "stress_control" in config.get("studies", {})}
+            "stress_control": "stress_control" in config.get("studies", {}),
+            "calibration_locus": bool((config.get("shear_test") or {}).get("calibrated_pair"))}
 
 
 def report_inputs(config: dict, results: str, paper: str = "data/reference/angus2020_tables.yaml") -> dict[str, str]:
@@ -281,6 +292,8 @@ def report_inputs(config: dict, results: str, paper: str = "data/reference/angus
         inputs.update(stress_control_md=f"{results}/shear_test/stress_control.md")
     if plan["shear_test"]:
         inputs.update(yield_locus_md=f"{results}/shear_test/yield_locus.md")
+    if plan["calibration_locus"]:
+        inputs.update(calibration_locus_md=f"{results}/calibration/locus/locus.md")
     return inputs
 
 

@@ -12,6 +12,8 @@ localrules:
     calibration_numerics_check,
     calibration_e_design,
     calibration_e_report,
+    calibration_verification_design,
+    calibration_verification,
 
 
 checkpoint calibration_iteration:
@@ -78,10 +80,49 @@ rule sweep:
 
 
 rule calibrate:
-    """Stage target: the calibrated pair of the configured material (and its E report)."""
+    """Stage target: the calibrated pair of the configured material (its verification runs and
+    its E report, when configured)."""
     input:
         rules.calibration.output,
+        [f"{CAL}/verification.md"] if CFG["calibration"]["verification_seeds"] else [],
         [f"{CAL}/E_dependence.md"] if CFG["calibration"]["report_E"] else [],
+
+
+checkpoint calibration_verification_design:
+    """The verification's runs: the calibrated pair on each of calibration.verification_seeds."""
+    message:
+        "calibration: the calibrated pair's verification runs"
+    input:
+        nc=f"{CAL}/calibration.nc",
+    output:
+        yaml=f"{CAL}/verification_design.yaml",
+    log:
+        f"{LOGS}/calibration/verification_design.log",
+    params:
+        settings=calibration_settings("verification_design"),
+    shell:
+        "exec python -m shearcal calibration-verification-design --settings {params.settings:q} "
+        "--calibration {input.nc} --out {output.yaml} > {log} 2>&1"
+
+
+rule calibration_verification:
+    """The calibrated pair run directly: its mu* beside mu*_exp and the emulator's prediction."""
+    message:
+        "calibration: the calibrated pair beside mu*_exp"
+    input:
+        nc=f"{CAL}/calibration.nc",
+        design=lambda w: checkpoints.calibration_verification_design.get().output.yaml,
+        runs=verification_runs,
+    output:
+        md=f"{CAL}/verification.md",
+        nc=f"{CAL}/verification.nc",
+    log:
+        f"{LOGS}/calibration/verification.log",
+    params:
+        settings=calibration_settings("verification"),
+    shell:
+        "exec python -m shearcal calibration-verification --settings {params.settings:q} --calibration {input.nc} "
+        "--design {input.design} --out-md {output.md} --out-nc {output.nc} {input.runs} > {log} 2>&1"
 
 
 rule calibration_numerics_check:

@@ -135,9 +135,42 @@ def final_runs(wildcards):
     return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=names)
 
 
+def verification_runs(wildcards):
+    """run.nc of the verification's runs (known once its design checkpoint has run)."""
+    if not CFG["calibration"]["verification_seeds"]:
+        return []
+    names = proposals_of(checkpoints.calibration_verification_design.get().output.yaml)
+    return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(set(names)))
+
+
 def e_report_runs(wildcards):
     """run.nc of the E report's runs (known once its design checkpoint has run)."""
     if not CFG["calibration"]["report_E"]:
         return []
     names = proposals_of(checkpoints.calibration_e_design.get().output.yaml)
     return expand(f"{RESULTS}/hss/{{run}}/run.nc", run=sorted(set(names)))
+
+
+# the shear test's pre-shears (shear_test.smk): the config's, and those the calibrated pair's
+# design proposed, known by name once it has run
+SHEAR_PRE = {p.name: p for p in shear_test_plan.pre_shears(CFG)}
+SHEAR_TABLE = list(SHEAR_PRE.values())  # the yield-locus table's: the config's pre-shears only
+SHEAR_PAIRS = sorted({(p.mu, p.mu_r) for p in SHEAR_PRE.values()})
+LOCUS_CAL = f"{CAL}/locus"
+
+
+def shear_pre(name):
+    """A pre-shear the config lists, or one the calibrated pair's design proposed (by its name)."""
+    if name not in SHEAR_PRE:
+        SHEAR_PRE[name] = shear_test_plan.pre_shear_of(CFG, name)
+    return SHEAR_PRE[name]
+
+
+def shear_points(name):
+    return [shear_test_plan.point_name(s) for s in shear_test_plan.normal_stresses(CFG, shear_pre(name).sigma_pre)]
+
+
+def calibration_locus_files(wildcards):
+    """locus.nc of every shear test the calibrated pair's design proposed (once it has run)."""
+    plan = read_yaml(checkpoints.calibration_locus_design.get().output.yaml)
+    return [f"{RESULTS}/shear_test/{p['pre_shear']}/locus.nc" for p in plan["proposals"]]

@@ -33,6 +33,10 @@ def run_for_name(config: dict, name: str) -> dict | None:
         run = calibration_run(config, parsed["sliding_friction"], parsed["rolling_friction"], E)
         if hss_run_name(run) == name:
             return run
+    for seed in config["calibration"].get("verification_seeds", []):  # a verification run
+        run = calibration_run(config, parsed["sliding_friction"], parsed["rolling_friction"], seed=seed)
+        if hss_run_name(run) == name:
+            return run
     return None
 
 

@@ -19,7 +19,7 @@ from shearcal.calibration.inversion import calibrate
 from shearcal.calibration.runs import OBSERVABLES, observations
 from shearcal.core import atomic
 from shearcal.core.config import calibration_run, hss_run_name, merge_run
-from shearcal.core.statistics import weighted_line
+from shearcal.core.statistics import invert_line
 from shearcal.core.provenance import provenance_attrs
 from shearcal.studies.tables import PAPER_TABLES, paper_tables
 
@@ -161,7 +161,12 @@ def summary_markdown(ds: xr.Dataset, title: str, other: dict | None = None) -> s
         pm = (a["mu_r_68_high"] - a["mu_r_68_low"]) / 2
         lines += [f"**mu_r = {a['mu_r_median']:.3f} +- {pm:.3f}** (68%; 95%: {a['mu_r_95_low']:.3f} to {a['mu_r_95_high']:.3f})"
                   f" at the sliding test's mu = {a['experiment_mu']:.3f}, for mu*_exp = {a['experiment_mu_star']:g} +- "
-                  f"{a['experiment_mu_star_pm']:g} ({a['observable_definition']}).", ""]
+                  f"{a['experiment_mu_star_pm']:g} ({a['observable_definition']}).", "",
+                  f"This is the posterior median: the mu_r a user takes home, the one its interval is about. The "
+                  f"emulated mean's own crossing of mu*_exp is mu_r = {a['mu_r_root']:.3f}; the median differs from it "
+                  "where the emulated curve is not straight or its SD not even over the likelihood's width (the "
+                  "posterior weighs both). The verification runs (verification.md, when configured) run the pair "
+                  "directly.", ""]
         if a["at_range_edge"]:
             lines += ["The interval reaches the edge of the swept mu_r range: it is cut there (widen mu_r_range).", ""]
         lines += [f"Over the sliding test's spread of mu ({a['prior_mu']}), the marginal posterior gives "
@@ -353,15 +358,6 @@ def e_design(settings: dict, calibration_nc: Path, out_yaml: Path) -> dict:
                 record["proposals"].append({"E_Pa": float(E), "mu": float(mu), "mu_r": float(mu_r), "run": hss_run_name(run)})
     atomic.write_text(out_yaml, yaml.safe_dump(_plain(record), sort_keys=False))
     return record
-
-
-def invert_line(x, y, sem, target: float) -> tuple[float, float, float]:
-    """Where the weighted line through (x, y +- sem) reaches ``target``, its SE (propagated
-    from the line's covariance) and the line's slope."""
-    (c0, c1), cov, _ = weighted_line(x, y, sem)
-    root = (target - c0) / c1
-    grad = np.array([-1 / c1, -root / c1])
-    return float(root), float(np.sqrt(grad @ cov @ grad)), float(c1)
 
 
 def e_report(settings: dict, calibration_nc: Path, design_yaml: Path, runs: list[Path], out_md: Path) -> list[dict]:

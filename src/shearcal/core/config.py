@@ -141,6 +141,9 @@ def validate_config(config: dict, schema_path: str | Path = SCHEMA_PATH) -> dict
         _check_calibration(config)
     elif config.get("sweep"):
         raise ConfigError("config key 'sweep': the sweep runs on the calibration's base; give a 'calibration' section")
+    if (config.get("shear_test") or {}).get("calibrated_pair") and not config.get("calibration"):
+        raise ConfigError("config key 'shear_test.calibrated_pair': the shear test at the calibrated pair needs a "
+                          "'calibration' section (its pair and its pressure)")
     hss_runs_by_name(config)  # duplicate names with different settings are an error
     net = config.get("networks") or {}
     if net.get("force_range") and not net["force_range"][0] < net["force_range"][1]:
@@ -534,12 +537,16 @@ def study_runs(config: dict, study: str, recommended: dict | None = None) -> lis
     return [merge_run(config, first, spec.get("base", {}), *c) for c in combos]
 
 
-def calibration_run(config: dict, mu: float, mu_r: float, youngs_modulus: float | None = None) -> dict:
+def calibration_run(config: dict, mu: float, mu_r: float, youngs_modulus: float | None = None,
+                    seed: int | None = None) -> dict:
     """The run of the calibration at (mu, mu_r): hss.defaults, the calibration's base (its
-    numerics, rolling law, pressure), then the pair (and another E, for the E report)."""
+    numerics, rolling law, pressure), then the pair (and another E, for the E report; another
+    packing, for the verification)."""
     pair = {"sliding_friction": float(mu), "rolling_friction": float(mu_r)}
     if youngs_modulus is not None:
         pair["youngs_modulus_Pa"] = float(youngs_modulus)
+    if seed is not None:
+        pair["seed"] = int(seed)
     return merge_run(config, config["calibration"]["base"], pair)
 
 

@@ -92,6 +92,15 @@ def weighted_line(x, y, sem) -> tuple[np.ndarray, np.ndarray, float]:
     return coef, cov, float(np.sum(w * (y - A @ coef) ** 2))
 
 
+def invert_line(x, y, sem, target: float) -> tuple[float, float, float]:
+    """Where the weighted line through (x, y +- sem) reaches ``target``, its SE (propagated
+    from the line's covariance) and the line's slope."""
+    (c0, c1), cov, _ = weighted_line(x, y, sem)
+    root = (target - c0) / c1
+    grad = np.array([-1 / c1, -root / c1])
+    return float(root), float(np.sqrt(grad @ cov @ grad)), float(c1)
+
+
 def autocorrelation_standard_error(x: np.ndarray, window_factor: float = 5.0) -> float:
     """Standard error of the mean from the integrated autocorrelation time, sqrt(2 tau_int var / n),
     with Sokal's automatic window (the smallest W >= window_factor x tau_int(W)); NaN when no such

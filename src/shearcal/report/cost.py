@@ -3,9 +3,9 @@ job, its last line the job's last execution), summed per stage of the DAG.
 
 The stage plan (stage -> benchmark files, relative to the profile's benchmark directory) comes
 from the config (``shearcal.workflow_support.cost_plan``); a benchmark file in the directory that
-the plan does not name is an HSS run of a checkpointed stage (the calibration's sequential
-design, its E report, a study on the recommended settings) or of an earlier config, and is
-listed as such, never dropped."""
+the plan does not name is a job of a checkpointed stage (the calibration's sequential design, its
+E report, a study on the recommended settings: HSS runs; the shear tests at the calibrated pair)
+or of an earlier config, and is listed as such, never dropped."""
 
 from __future__ import annotations
 
@@ -15,7 +15,10 @@ import pandas as pd
 
 # Snakemake's benchmark columns used here: wall seconds, CPU seconds, peak resident memory [MB]
 COLUMNS = {"s": "wall_s", "cpu_time": "cpu_s", "max_rss": "max_rss_mb"}
-UNPLANNED_HSS = "HSS runs of checkpointed stages (calibration design, E report, recommended-settings studies)"
+UNPLANNED_HSS = "HSS runs of checkpointed stages (calibration design, verification, E report, recommended-settings studies)"
+UNPLANNED_SHEAR = "shear tests of a checkpointed stage (around the calibrated pair)"
+# a folder's unplanned files and whose they are (a file in no such folder: an earlier config's)
+UNPLANNED = {"hss/": UNPLANNED_HSS, "shear_test/": UNPLANNED_SHEAR}
 # stages of their own target, outside `all` (cost_plan's "outside"): listed once they have run,
 # never planned as left to run, never counted against the budget of `all`
 OUTSIDE_ALL = "not in all: "
@@ -49,7 +52,8 @@ def job_table(bench_dir: str | Path, stages: dict[str, list[str]], estimates: di
                 owner.setdefault(f, OUTSIDE_ALL + stage)
     for f in found:
         if f not in owner:
-            owner[f] = UNPLANNED_HSS if f.startswith("hss/") else f"not in this config ({Path(f).parent}/)"
+            owner[f] = next((label for prefix, label in UNPLANNED.items() if f.startswith(prefix)),
+                            f"not in this config ({Path(f).parent}/)")
     rows = []
     for job, stage in owner.items():
         path = bench_dir / job

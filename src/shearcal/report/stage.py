@@ -566,7 +566,9 @@ def build_report(settings: dict, inputs: dict, out_dir: Path) -> str:
         lines += ["## Fabric anisotropy beside mu* (HSS, the runs of Figs. 8-9)", "", text]
     # beyond the paper's items (issue 28): the measurements its comparisons rest on
     for key, stage, title in (("stress_control_md", "stress_control", "Which stress is the paper's mu* over? (measured)"),
-                              ("yield_locus_md", "shear_test", "The shear test as the FT4 runs it: yield loci in HSS")):
+                              ("yield_locus_md", "shear_test", "The shear test as the FT4 runs it: yield loci in HSS"),
+                              ("calibration_locus_md", "calibration_locus",
+                               "The paper's comparison made like for like: mu_r from the locus slope")):
         if key in inputs and plan.get(stage):
             lines += [f"## {title}", "", Path(inputs[key]).read_text().split("\n", 2)[2]]
     lines += ["## Figures", ""]

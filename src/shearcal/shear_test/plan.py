@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from shearcal.core.config import format_number, hss_run_name, merge_run
+from shearcal.core.config import ConfigError, format_number, hss_run_name, merge_run, parse_hss_run_name
 from shearcal.core.settings import hss_settings
 
 POINT_PREFIX = "point_sn"
@@ -29,18 +29,19 @@ class PreShear:
         return hss_run_name(self.run)
 
 
+def pre_shear(config: dict, mu: float, mu_r: float, sigma_pre: float, seed: int | None = None) -> PreShear:
+    """The pre-shear at (mu, mu_r, sigma_pre) on shear_test.base (seed None: hss.defaults')."""
+    extra = {"seed": int(seed)} if seed is not None else {}
+    run = merge_run(config, config["shear_test"].get("base", {}),
+                    {"sliding_friction": float(mu), "rolling_friction": float(mu_r),
+                     "pressure_Pa": float(sigma_pre), "stress_control": "normal_stress", **extra})
+    return PreShear(float(mu), float(mu_r), float(sigma_pre), run, int(run["seed"]))
+
+
 def pre_shears(config: dict) -> list[PreShear]:
     spec = config.get("shear_test") or {}
-    out = []
-    for mu, mu_r in spec.get("pairs", []):
-        for sigma_pre in spec["pre_shear_stresses_Pa"]:
-            for seed in spec.get("seeds") or [None]:
-                extra = {"seed": int(seed)} if seed is not None else {}
-                run = merge_run(config, spec.get("base", {}),
-                                {"sliding_friction": float(mu), "rolling_friction": float(mu_r),
-                                 "pressure_Pa": float(sigma_pre), "stress_control": "normal_stress", **extra})
-                out.append(PreShear(float(mu), float(mu_r), float(sigma_pre), run, int(run["seed"])))
-    return out
+    return [pre_shear(config, mu, mu_r, sigma_pre, seed) for mu, mu_r in spec.get("pairs", [])
+            for sigma_pre in spec["pre_shear_stresses_Pa"] for seed in spec.get("seeds") or [None]]
 
 
 def normal_stresses(config: dict, sigma_pre: float) -> list[float]:
@@ -63,9 +64,26 @@ def point_sigma_n(name: str) -> float:
 
 
 def pre_shear_of(config: dict, name: str) -> PreShear:
+    """The pre-shear called ``name``: one the config lists, or one of the calibrated pair's
+    (shearcal.calibration.locus: any pair on shear_test.base at a configured pre-shear stress or
+    the calibration's, with a configured seed)."""
     for p in pre_shears(config):
         if p.name == name:
             return p
+    try:
+        parsed = parse_hss_run_name(name)
+    except ConfigError:
+        parsed = None
+    if parsed and config.get("shear_test"):
+        spec = config["shear_test"]
+        stresses = set(spec["pre_shear_stresses_Pa"])
+        if config.get("calibration"):
+            stresses.add(merge_run(config, config["calibration"]["base"])["pressure_Pa"])
+        for sigma_pre in sorted(stresses):
+            for seed in spec.get("seeds") or [None]:
+                p = pre_shear(config, parsed["sliding_friction"], parsed["rolling_friction"], sigma_pre, seed)
+                if p.name == name:
+                    return p
     raise KeyError(f"'{name}' is not a pre-shear of shear_test")
 
 

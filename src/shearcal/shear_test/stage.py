@@ -116,6 +116,28 @@ def pooled_row(mu: float, mu_r: float, sigma_pre: float, loci: list[YieldLocus],
             "z": f"{diff / diff_se:.2g}" if diff_se > 0 else ""}
 
 
+def locus_row(path: Path, mu: float, mu_r: float, sigma_pre: float, seed: int) -> tuple[dict, YieldLocus | None]:
+    """One locus.nc as a row of LOCUS_COLUMNS, and the locus (None: there is none; the row says why)."""
+    ds = xr.open_dataset(path)
+    row = {"mu": mu, "mu_r": mu_r, "sigma_pre_kPa": f"{sigma_pre / 1e3:.3g}", "seed": seed, "status": ds.attrs["status"]}
+    if ds.attrs["status"] != "ok":
+        row["status"] = f"no locus: {ds.attrs['status_reason']}"
+        return row, None
+    locus = YieldLocus.from_dataset(ds)
+    row.update(steady=_pm(locus.steady_ratio, locus.steady_ratio_se), slope=_pm(locus.slope, locus.slope_se),
+               phi=_pm(locus.phi_deg, locus.phi_se_deg), c=_pm(locus.cohesion_Pa, locus.cohesion_se_Pa),
+               uys=_pm(locus.uys_Pa, locus.uys_se_Pa, 1e-3), mps=_pm(locus.mps_Pa, locus.mps_se_Pa, 1e-3),
+               ffc=_pm(locus.ffc, locus.ffc_se), phi_e=_pm(locus.phi_e_deg, locus.phi_e_se_deg), points=locus.n_points)
+    if locus.warnings:
+        row["status"] = "ok; " + "; ".join(locus.warnings)
+    return row, locus
+
+
+def markdown_table(columns, entries) -> list[str]:
+    return ["| " + " | ".join(h for _, h in columns) + " |", "|" + "---|" * len(columns)] + [
+        "| " + " | ".join(atomic.markdown_cell(r.get(k, "")) for k, _ in columns) + " |" for r in entries]
+
+
 def write_report(locus_ncs: list[Path], meta: list[tuple[float, float, float, int]], out_md: Path,
                  figures: dict) -> None:
     """The table of every locus (``meta``: each one's mu, mu_r, sigma_pre and seed), the loci of a
@@ -123,29 +145,15 @@ def write_report(locus_ncs: list[Path], meta: list[tuple[float, float, float, in
     PNG) of its first seed's loci."""
     rows, groups = [], {}
     for path, (mu, mu_r, sigma_pre, seed) in zip(locus_ncs, meta):
-        ds = xr.open_dataset(path)
-        row = {"mu": mu, "mu_r": mu_r, "sigma_pre_kPa": f"{sigma_pre / 1e3:.3g}", "seed": seed,
-               "status": ds.attrs["status"]}
+        row, locus = locus_row(path, mu, mu_r, sigma_pre, seed)
         group = groups.setdefault((mu, mu_r, sigma_pre), [])
-        if ds.attrs["status"] == "ok":
-            locus = YieldLocus.from_dataset(ds)
+        if locus is not None:
             group.append((seed, locus))
-            row.update(steady=_pm(locus.steady_ratio, locus.steady_ratio_se), slope=_pm(locus.slope, locus.slope_se),
-                       phi=_pm(locus.phi_deg, locus.phi_se_deg), c=_pm(locus.cohesion_Pa, locus.cohesion_se_Pa),
-                       uys=_pm(locus.uys_Pa, locus.uys_se_Pa, 1e-3), mps=_pm(locus.mps_Pa, locus.mps_se_Pa, 1e-3),
-                       ffc=_pm(locus.ffc, locus.ffc_se), phi_e=_pm(locus.phi_e_deg, locus.phi_e_se_deg),
-                       points=locus.n_points)
-            if locus.warnings:
-                row["status"] = "ok; " + "; ".join(locus.warnings)
-        else:
-            row["status"] = f"no locus: {ds.attrs['status_reason']}"
         rows.append(row)
     totals = {key: sum(1 for m in meta if (m[0], m[1], m[2]) == key) for key in groups}
     pooled = [pooled_row(*key, [lo for _, lo in group], totals[key]) for key, group in groups.items()]
 
-    def table(columns, entries):
-        return ["| " + " | ".join(h for _, h in columns) + " |", "|" + "---|" * len(columns)] + [
-            "| " + " | ".join(atomic.markdown_cell(r.get(k, "")) for k, _ in columns) + " |" for r in entries]
+    table = markdown_table
 
     lines = ["# The shear test in HSS: yield loci", "",
              "Each (pair, sigma_pre) over its seeds (each seed a new packing, pre-shear and points: a repeated "

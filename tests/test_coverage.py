@@ -1,0 +1,106 @@
+"""The calibration's stated intervals against a known truth (shearcal.calibration.coverage): the
+default profile's sequential design and inversion on an analytic surrogate of the HSS runs, a
+simulated experiment and sliding test, and how often the stated mu_r intervals hold the hidden
+mu_r. The thresholds are binomial tails at the nominal coverage, not hand-typed fractions; the
+full table (more replications) is ``python -m shearcal.calibration.coverage``."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from shearcal.calibration import coverage as cov
+
+SEED = 0  # the module's CLI default: these loops are its first replication
+ALPHA = 0.001  # a correct interval fails the coverage tests below this often
+
+
+@pytest.fixture(scope="module")
+def settings():
+    return cov.calibration_settings()
+
+
+def loops(settings, **kw):
+    cal, material = settings
+    return [cov.closed_loop(cal, material, mu0, mu_r0, seed=SEED, pair=i, replication=0, **kw)
+            for i, (mu0, mu_r0) in enumerate(cov.PAIRS)]
+
+
+@pytest.fixture(scope="module")
+def honest(settings):
+    """One loop per hidden pair: the sliding test exact, runs scattering as they state."""
+    return loops(settings, sliding="exact", scatter_factor=1.0)
+
+
+def test_the_surrogate_resembles_the_sweep():
+    mu, mu_r = np.meshgrid(np.linspace(0.05, 0.45, 9), np.linspace(0.0, 0.4, 9), indexing="ij")
+    m = cov.truth(mu, mu_r)
+    assert 0.2 < m.min() < 0.25 and 0.5 < m.max() < 0.6
+    assert np.all(np.diff(m, axis=0) > 0) and np.all(np.diff(m, axis=1) > 0)  # rises in both
+    slope = (cov.truth(0.22, 0.2 + 1e-6) - cov.truth(0.22, 0.2)) / 1e-6
+    assert 0.45 < slope < 0.65
+    y, se = cov.surrogate_runs([(0.22, 0.2)] * 4000, np.random.default_rng(1), scatter_factor=2.0)
+    assert np.all(se == cov.RUN_SE)
+    assert np.std(y) == pytest.approx(2 * cov.RUN_SE, rel=0.05)  # scatter beyond the stated SE
+
+
+def test_the_loop_keeps_the_design_s_budget(settings, honest):
+    cal, _ = settings
+    lower, upper = (cal["mu_range"][0], cal["mu_r_range"][0]), (cal["mu_range"][1], cal["mu_r_range"][1])
+    start = len(cov._initial_design(lower, upper, cal["initial_runs"], cal["seed"]))
+    for rec in honest:
+        assert start <= rec.runs <= cal["max_runs"]
+        if rec.stop == "target":
+            assert rec.simulation_sd_mu_r <= cal["target_sd_mu_r"]
+        else:
+            assert rec.stop == "max_runs" and rec.runs == cal["max_runs"]
+
+
+def test_stated_intervals_cover_with_an_exact_sliding_test(honest):
+    """Interior pairs and an exact sliding test: every loop states an interval, and the 95 %
+    intervals (conditional and marginal) cover as often as a binomial at 0.95 allows."""
+    assert [r.status for r in honest] == ["ok"] * len(honest)
+    n = len(honest)
+    for name in ("mu_r_95", "mu_r_marginal_95"):
+        covered = sum(getattr(r, name) for r in honest)
+        assert covered >= stats.binom.ppf(ALPHA, n, 0.95), (name, covered, n)
+    # the marginal adds the sliding test's spread: never narrower than the conditional
+    assert all(r.width_marginal_68 >= r.width_68 - 1e-3 for r in honest)
+
+
+def test_the_loop_fails_coverage_when_the_likelihood_claims_too_much(settings):
+    """The experiment's +- told to the calibration as a hundredth of the true one: the stated
+    conditional intervals then carry the emulator's uncertainty only, and cover clearly less often
+    than nominal (this test fails if the coverage check cannot see an overconfident likelihood)."""
+    recs = loops(settings, sliding="exact", scatter_factor=1.0, stated_pm_factor=0.01)
+    ok = [r for r in recs if r.status == "ok"]
+    assert len(ok) >= len(recs) - 1
+    for name, nominal, level in (("mu_r_68", 0.68, 0.05), ("mu_r_95", 0.95, ALPHA)):
+        covered = sum(getattr(r, name) for r in ok)
+        p = stats.binomtest(covered, len(ok), nominal, alternative="less").pvalue
+        assert p < level, (name, covered, len(ok), p)
+
+
+def test_the_summary_counts_loops_without_an_interval_apart():
+    def rec(status, covered, sliding="exact"):
+        r = cov.LoopRecord(0, 0.2, 0.2, sliding, 1.0, 0, 0.45, 0.2, status, 8, 2, "target", 0.004)
+        if status == "ok":
+            r.mu_r_median = r.mu_r_marginal_median = 0.2
+            r.width_68 = r.width_marginal_68 = 0.08
+            for name in cov.INTERVALS:
+                setattr(r, name, covered)
+        return r
+
+    records = [rec("ok", True), rec("ok", False), rec("ok", True), rec("unreachable", None), rec("ok", True, "drawn")]
+    exact, drawn = cov.summarise(records)
+    assert (exact["sliding"], exact["loops"], exact["no_interval"]) == ("exact", 4, 1)
+    assert exact["mu_r_68"]["covered"] == 2 and exact["mu_r_68"]["n"] == 3
+    lo, hi = exact["mu_r_68"]["wilson_95"]
+    assert lo < 2 / 3 < hi and (lo, hi) == pytest.approx(cov.wilson(2, 3))
+    assert drawn["mu_r_95"]["fraction"] == 1.0
+    text = cov.coverage_markdown({"calibration": cov.calibration_settings()[0], "material": cov.calibration_settings()[1],
+                                  "records": records, "summary": [exact, drawn], "seed": SEED,
+                                  "stated_pm_factor": 1.0}, 1)
+    assert "| exact | 1 | 4 | 1 | 0.67 [" in text and "(2/3)" in text
+    assert math.isnan(cov.wilson(0, 0)[0])
