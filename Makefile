@@ -43,9 +43,11 @@ slurm-deps:
 	         "(set SHEARCAL_SKIP_SLURM=1 to skip it explicitly)" >&2; exit 1; }; \
 	fi
 
+# two workers: the smoke DAG's tests on one, the rest beside them (tests/conftest.py groups them)
+TEST_WORKERS ?= 2
 test: setup slurm-deps
 	$(VENV)/bin/ruff check src tests
-	$(VENV)/bin/pytest --durations=15
+	$(VENV)/bin/pytest -n $(TEST_WORKERS) --dist loadgroup --durations=15
 
 # the scancel-and-resubmit test on the one-host cluster alone (make test runs it too)
 test-slurm-faults: setup slurm-deps

@@ -38,6 +38,18 @@ def run_lammps_script(text: str, workdir: Path, ranks: int = 1) -> dict[str, flo
     return {m.group(1): float(m.group(2)) for m in re.finditer(r"^RESULT (\S+) (\S+)", out.stdout, re.M)}
 
 
+# ---- two workers (make test: pytest -n 2 --dist loadgroup) ----------------------------------
+# A session or module fixture is built once per worker that runs one of its tests, so the tests
+# are handed out in groups: every test on the smoke tree in one (the DAG is built once), every
+# other module whole (its module fixtures, e.g. the SLURM cluster, start once).
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        group = "smoke_tree" if "smoke_tree" in item.fixturenames else item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(group))
+
+
 # ---- the workflow: one smoke tree per session ------------------------------------------------
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]

@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 import xarray as xr
 import yaml
@@ -136,15 +137,21 @@ def test_sigterm_during_a_slow_restart_read_is_an_interruption_not_a_rejection(t
     cfg, name, out, (older, newest) = killed_run(tmp_path)
     scramble(newest)
     proc = resume_in_a_process(tmp_path, name, out, bound_s=600)
-    needle = f"lmp -in {(out.parent / 'work' / 'in.resume.lammps').resolve()}"
+    needle = str((out.parent / "work" / "in.resume.lammps").resolve())
     deadline, ranks = time.monotonic() + 60, []
     while not ranks and time.monotonic() < deadline and proc.poll() is None:
-        ranks = subprocess.run(["pgrep", "-f", needle], capture_output=True, text=True).stdout.split()
+        # the ranks alone: mpiexec's own command line names the input too, and a signal to it
+        # races with its ranks' deaths (the killed-from-outside test's lesson)
+        ranks = [p for p in psutil.Process(proc.pid).children(recursive=True)
+                 if p.name() == "lmp" and needle in " ".join(p.cmdline())]
         time.sleep(0.1)
     assert ranks, "no LAMMPS found reading the restart"
     time.sleep(2)  # inside read_restart, spinning
-    for pid in ranks:
-        os.kill(int(pid), signal.SIGTERM)
+    for rank in ranks:
+        try:
+            rank.send_signal(signal.SIGTERM)
+        except psutil.NoSuchProcess:  # its peer's death took it down
+            pass
     err = finish(proc, timeout_s=60)
     assert proc.returncode == 75 and "SIGTERM from outside" in err, err[-2000:]
     assert not out.exists() and newest.exists() and not newest.with_name(newest.name + ".rejected").exists()
