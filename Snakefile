@@ -110,6 +110,7 @@ rule all:
         rules.trade.input,
         rules.calibrate.input,
         [f"{RESULTS}/calibration/numerics_check.md"] if CFG["convergence"]["knobs"] else [],
+        [f"{RESULTS}/calibration/coverage.md"] if CFG["calibration"]["coverage"] else [],
         rules.sweep.output,
         rules.ft4.input,
         rules.wall_friction.input,

@@ -162,6 +162,10 @@ calibration:
   target_sd_mu_r: 0.005
   report_E: [2.5e+7, 2.5e+9]    # what softer or stiffer particles would need
   verification_seeds: [4242, 10007, 20011]   # the calibrated pair run on three packings (4242: hss.defaults')
+  # the stated intervals against a known truth (issue 27.2): closed loops of this design on the
+  # analytic surrogate, 6 hidden pairs x 2 sliding-test cases x 2 scatter factors each (1.5: about
+  # what the replicas found of the SE stated before the steady estimator)
+  coverage: {replications: 10, scatter_factors: [1.0, 1.5]}
 sweep:                          # paper Fig. 7: the grid on the calibration's numerics
   mu: [0.05, 0.15, 0.25, 0.35, 0.45]
   mu_r: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25]
@@ -237,6 +241,7 @@ report:                         # the reproduction report (rule report) and docs
     calibration_figure7.png: calibration/figure7.png
     calibration_map.png: calibration/map.png
     calibration_verification.md: calibration/verification.md   # the calibrated pair run directly (issue 27.6)
+    calibration_coverage.md: calibration/coverage.md   # the stated intervals against a known truth (issue 27.2)
     calibration_locus.md: calibration/locus/locus.md      # mu_r from the locus slope beside the steady ratio (issue 28.5-6)
     calibration_locus.png: calibration/locus/locus_calibration.png
     yield_locus_calibrated.png: calibration/locus/yield_locus_calibrated.png

@@ -211,6 +211,27 @@ properties:
           insertion seeds [1] of the verification runs: the calibrated pair run once per seed (new
           packings) on the calibration's base, their mu* beside mu*_exp and beside the emulator's
           prediction there (rule calibration_verification, target calibrate; none: not run)
+      coverage:
+        type: [object, "null"]
+        additionalProperties: false
+        default: null
+        description: >
+          how often the calibration's stated mu_r intervals hold the truth (rule
+          calibration_coverage, in all; null: not run): this profile's design and inversion in
+          closed loops on an analytic surrogate of the runs (shearcal.calibration.coverage), with
+          hidden pairs across the box, the material's experiment +- and sliding-test SD drawn
+          anew in each loop; no LAMMPS run
+        required: [replications]
+        properties:
+          replications: {type: integer, minimum: 1, maximum: 1000, description: "closed loops per hidden pair, sliding-test case and scatter factor [1]"}
+          scatter_factors:
+            type: array
+            items: {type: number, minimum: 0.1, maximum: 10}
+            minItems: 1
+            uniqueItems: true
+            default: [1.0]
+            description: "runs scatter by factor x their stated SE [1] (1: the SE is right; the replicas stage measures it)"
+          seed: {type: integer, minimum: 0, default: 0, description: "seed of the loops' experiment, sliding-test and run draws"}
       report_E:
         type: array
         items: {type: number, exclusiveMinimum: 0, maximum: 1.0e+13}

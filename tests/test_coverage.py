@@ -4,6 +4,7 @@ simulated experiment and sliding test, and how often the stated mu_r intervals h
 mu_r. The thresholds are binomial tails at the nominal coverage, not hand-typed fractions; the
 full table (more replications) is ``python -m shearcal.calibration.coverage``."""
 
+import csv
 import math
 
 import numpy as np
@@ -11,6 +12,7 @@ import pytest
 from scipy import stats
 
 from shearcal.calibration import coverage as cov
+from shearcal.core.config import load_config
 
 SEED = 0  # the module's CLI default: these loops are its first replication
 ALPHA = 0.001  # a correct interval fails the coverage tests below this often
@@ -24,7 +26,7 @@ def settings():
 def loops(settings, **kw):
     cal, material = settings
     return [cov.closed_loop(cal, material, mu0, mu_r0, seed=SEED, pair=i, replication=0, **kw)
-            for i, (mu0, mu_r0) in enumerate(cov.PAIRS)]
+            for i, (mu0, mu_r0) in enumerate(cov.hidden_pairs(cal))]
 
 
 @pytest.fixture(scope="module")
@@ -104,3 +106,40 @@ def test_the_summary_counts_loops_without_an_interval_apart():
                                   "stated_pm_factor": 1.0}, 1)
     assert "| exact | 1 | 4 | 1 | 0.67 [" in text and "(2/3)" in text
     assert math.isnan(cov.wilson(0, 0)[0])
+
+
+def test_the_hidden_pairs_follow_the_box():
+    """Fractions of the profile's box: the same places in a smaller box, never outside it."""
+    default = cov.hidden_pairs({"mu_range": [0.05, 0.45], "mu_r_range": [0.0, 0.4]})
+    assert default[2] == (0.22, 0.27)  # near the glass beads' answer in the default box
+    small = cov.hidden_pairs({"mu_range": [0.15, 0.35], "mu_r_range": [0.0, 0.2]})
+    for (mu, mu_r), (dmu, dmu_r) in zip(small, default):
+        assert 0.15 < mu < 0.35 and 0.0 < mu_r < 0.2
+        assert (mu - 0.15) / 0.2 == pytest.approx((dmu - 0.05) / 0.4) and mu_r / 0.2 == pytest.approx(dmu_r / 0.4)
+
+
+def test_a_judgement_is_the_wilson_interval_against_the_nominal():
+    def cell(k, n):
+        return {"covered": k, "n": n, "wilson_95": cov.wilson(k, n)}
+
+    assert cov.judgement(cell(68, 100), 0.68) == "as stated"
+    assert cov.judgement(cell(95, 100), 0.68) == "over"
+    assert cov.judgement(cell(40, 100), 0.68) == "UNDER"
+    assert cov.judgement(cell(0, 0), 0.68) == "n/a"
+
+
+def test_the_smoke_dag_writes_the_coverage_of_its_own_design(smoke_tree):
+    """Rule calibration_coverage: every configured loop in the table and the records, on the
+    profile's own box, its design's budget kept; most loops state an interval."""
+    cal = load_config(smoke_tree / "config/smoke.yaml")["calibration"]
+    spec = cal["coverage"]
+    n = spec["replications"] * len(cov.PAIR_FRACTIONS) * len(cov.SLIDING_CASES) * len(spec["scatter_factors"])
+    md = (smoke_tree / "results/smoke/calibration/coverage.md").read_text()
+    assert f"; {n} loops" in md and f"max_runs {cal['max_runs']}," in md
+    rows = list(csv.DictReader(open(smoke_tree / "results/smoke/calibration/coverage.csv")))
+    assert len(rows) == n
+    for r in rows:
+        assert cal["mu_range"][0] < float(r["mu0"]) < cal["mu_range"][1]
+        assert cal["mu_r_range"][0] < float(r["mu_r0"]) < cal["mu_r_range"][1]
+        assert int(r["runs"]) <= cal["max_runs"]
+    assert sum(r["status"] == "ok" for r in rows) > n / 2

@@ -87,7 +87,14 @@ def test_editing_the_designs_stopping_rule_reruns_only_the_design(smoke_tree):
     (smoke_tree / "config/target.yaml").write_text("calibration: {target_sd_mu_r: 0.0042}\n")
     jobs = planned_jobs(dry_run(smoke_tree, "all", "--configfile", "config/smoke.yaml", "config/target.yaml"))
     assert jobs.get("calibration_iteration", 0) >= 1, jobs
+    assert jobs.get("calibration_coverage") == 1, jobs  # its closed loops run the design's stopping rule
     for rule in ("sweep", "calibration_numerics_check", "hss"):
+        assert rule not in jobs, (rule, jobs)
+    # the coverage's own keys are its own: the design and its runs do not replan
+    (smoke_tree / "config/coverage.yaml").write_text("calibration: {coverage: {replications: 2}}\n")
+    jobs = planned_jobs(dry_run(smoke_tree, "all", "--configfile", "config/smoke.yaml", "config/coverage.yaml"))
+    assert jobs.get("calibration_coverage") == 1, jobs
+    for rule in ("calibration_iteration", "calibration", "sweep", "hss"):
         assert rule not in jobs, (rule, jobs)
     # and the sweep's grid is the sweep's alone
     (smoke_tree / "config/grid.yaml").write_text("sweep: {mu_r: [0.0, 0.1]}\n")

@@ -218,6 +218,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-md", required=True)
     p.add_argument("--out-nc", required=True)
     p.add_argument("runs", nargs="*", help="the verification runs' run.nc")
+    p = sub.add_parser("calibration-coverage", help="how often the design's stated intervals hold a known truth (surrogate)")
+    _add_settings(p)
+    p.add_argument("--out-md", required=True, help="the coverage table (Markdown)")
+    p.add_argument("--out-csv", required=True, help="every closed loop's record (CSV)")
     _design_parser(sub, "calibration-locus-design", "the shear tests around the calibrated pair")
     p = sub.add_parser("calibration-locus", help="mu_r from the yield-locus slope beside mu_r from the steady ratio")
     _add_settings(p)
@@ -518,6 +522,16 @@ def _calibration_verification(args) -> int | None:
     print(Path(args.out_md).read_text())
 
 
+def _calibration_coverage(args) -> int | None:
+    """`python -m shearcal calibration-coverage`"""
+    from shearcal import workflow_support as ws
+
+    from shearcal.calibration.coverage import coverage_stage
+
+    out = coverage_stage(_settings(args, ws.calibration_settings_of), Path(args.out_md), Path(args.out_csv))
+    print(f"{len(out['records'])} closed loops on the surrogate: {args.out_md}")
+
+
 def _calibration_locus_design(args) -> int | None:
     """`python -m shearcal calibration-locus-design`"""
     from shearcal import workflow_support as ws
@@ -610,6 +624,7 @@ COMMANDS = {
     "calibration-e-report": _calibration_e_report,
     "calibration-verification-design": _calibration_verification_design,
     "calibration-verification": _calibration_verification,
+    "calibration-coverage": _calibration_coverage,
     "calibration-locus-design": _calibration_locus_design,
     "calibration-locus": _calibration_locus,
     "calibration-numerics-check": _calibration_numerics_check,

@@ -150,16 +150,20 @@ CALIBRATION_JOB_KEYS = {
     "iteration": ("initial_runs", "batch", "max_runs", "max_iterations", "target_sd_mu_r"),
     "e_report": ("report_E",),
     "verification": ("verification_seeds",),
+    "coverage": ("coverage",),
 }
+# a job that reads another job's keys too: the coverage loops run the design's own stopping rules
+CALIBRATION_JOB_READS = {"coverage": ("iteration",)}
 
 
 def calibration_settings_of(config: dict, job: str | None = None) -> dict:
     """The settings of a calibration job (``job``: iteration, final, sweep, numerics_check,
-    e_design, e_report; None: every key, for the command line): the measurements, the design's
+    e_design, e_report, coverage; None: every key, for the command line): the measurements, the design's
     base and ranges, and the keys of CALIBRATION_JOB_KEYS that are ``job``'s."""
     own = {"e_design": "e_report", "verification_design": "verification"}.get(job, job)
+    mine = {own, *CALIBRATION_JOB_READS.get(own, ())}
     cal = {k: v for k, v in config["calibration"].items()
-           if job is None or not any(k in keys for j, keys in CALIBRATION_JOB_KEYS.items() if j != own)}
+           if job is None or not any(k in keys for j, keys in CALIBRATION_JOB_KEYS.items() if j not in mine)}
     out = {**common_settings(config), "profile": config["profile"], "hss": {"defaults": config["hss"]["defaults"]},
            "calibration": cal}
     if job in (None, "sweep"):

@@ -125,6 +125,25 @@ rule calibration_verification:
         "--design {input.design} --out-md {output.md} --out-nc {output.nc} {input.runs} > {log} 2>&1"
 
 
+rule calibration_coverage:
+    """How often this design's stated mu_r intervals hold the truth: closed loops on an analytic
+    surrogate of the runs (no LAMMPS; minutes of Python in the default profile)."""
+    message:
+        "calibration: coverage of the stated intervals (closed loops on the surrogate)"
+    input:
+        data=calibration_data_files(CFG),
+    output:
+        md=f"{CAL}/coverage.md",
+        csv=f"{CAL}/coverage.csv",
+    log:
+        f"{LOGS}/calibration/coverage.log",
+    params:
+        settings=calibration_settings("coverage"),
+    shell:
+        "exec python -m shearcal calibration-coverage --settings {params.settings:q} --out-md {output.md} "
+        "--out-csv {output.csv} > {log} 2>&1"
+
+
 rule calibration_numerics_check:
     """The calibration's numerics beside the newest recommendation (a warning when they differ)."""
     message:

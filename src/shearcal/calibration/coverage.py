@@ -26,8 +26,9 @@ prior: ``mu_r_marginal_68``/``_95``). A calibration that states no interval (sta
 ``unreachable``: mu_s outside the swept mu range, or mu*_exp not reached) is counted apart, not as
 a cover or a miss.
 
+Rule calibration_coverage runs it on the profile's ``calibration.coverage`` (in all);
 ``python -m shearcal.calibration.coverage --replications N --out coverage.md`` runs R
-replications of every hidden pair in ``PAIRS`` for both sliding-test cases and the scatter
+replications of every hidden pair (``hidden_pairs``) for both sliding-test cases and the scatter
 factors 1 and 2, and writes the coverage table (Wilson 95 % intervals of each fraction).
 """
 
@@ -52,9 +53,17 @@ from shearcal.core.measurements import Measurements, read_measurements
 
 RUN_SE = 0.003  # the standard error a surrogate run states (the real runs state ~0.002-0.005)
 
-# hidden true pairs (mu0, mu_r0) across the box, inside it by more than the 95 % interval's
-# half-width in mu_r (~2 pm / slope ~ 0.08); the third is near the glass beads' own answer
-PAIRS = ((0.10, 0.10), (0.12, 0.28), (0.22, 0.27), (0.30, 0.15), (0.40, 0.10), (0.38, 0.30))
+# hidden true pairs (mu0, mu_r0) across the profile's box, as fractions of its mu and mu_r
+# ranges: in the default box ([0.05, 0.45] x [0, 0.4]) (0.10, 0.10), (0.12, 0.28), (0.22, 0.27),
+# (0.30, 0.15), (0.40, 0.10), (0.38, 0.30), inside it by more than the 95 % interval's half-width
+# in mu_r (~2 pm / slope ~ 0.08); the third is near the glass beads' own answer
+PAIR_FRACTIONS = ((0.125, 0.25), (0.175, 0.70), (0.425, 0.675), (0.625, 0.375), (0.875, 0.25), (0.825, 0.75))
+
+
+def hidden_pairs(cal: dict) -> tuple[tuple[float, float], ...]:
+    """The hidden pairs of PAIR_FRACTIONS in the box of the ``calibration:`` section ``cal``."""
+    lower, upper = _bounds(cal)
+    return tuple(tuple(round(float(v), 6) for v in lower + np.array(f) * (upper - lower)) for f in PAIR_FRACTIONS)
 
 SLIDING_CASES = ("exact", "drawn")  # mu_s = mu0, or mu_s ~ N(mu0, sd)
 INTERVALS = ("mu_r_68", "mu_r_95", "mu_r_marginal_68", "mu_r_marginal_95")
@@ -226,13 +235,14 @@ def summarise(records: list[LoopRecord], by=("sliding", "scatter_factor")) -> li
     return rows
 
 
-def coverage(replications: int, pairs=PAIRS, sliding_cases=SLIDING_CASES, scatter_factors=(1.0, 2.0),
+def coverage(replications: int, pairs=None, sliding_cases=SLIDING_CASES, scatter_factors=(1.0, 2.0),
              seed: int = 0, config: dict | None = None, stated_pm_factor: float = 1.0, se: float = RUN_SE,
              progress=None, deadline: float | None = None) -> dict:
-    """``replications`` closed loops of every pair, sliding-test case and scatter factor; the
+    """``replications`` closed loops of every pair (default: the box's ``hidden_pairs``), sliding-test case and scatter factor; the
     records and their coverage per (sliding case, scatter factor). ``deadline`` (time.monotonic):
     no replication is started after it (``replications_done`` says how many ran, all whole)."""
     cal, material = calibration_settings(config)
+    pairs = hidden_pairs(cal) if pairs is None else pairs
     records = []
     done = 0
     for rep in range(replications):
@@ -248,6 +258,15 @@ def coverage(replications: int, pairs=PAIRS, sliding_cases=SLIDING_CASES, scatte
         done += 1
     return {"records": records, "summary": summarise(records), "calibration": cal, "material": material,
             "replications_done": done, "seed": seed, "stated_pm_factor": stated_pm_factor}
+
+
+def judgement(cell: dict, nominal: float) -> str:
+    """A coverage fraction against its nominal level, by its Wilson 95 % interval: 'as stated'
+    when the interval holds the nominal, else 'over' (conservative) or 'UNDER' (overconfident)."""
+    if not cell["n"]:
+        return "n/a"
+    lo, hi = cell["wilson_95"]
+    return "as stated" if lo <= nominal <= hi else ("over" if lo > nominal else "UNDER")
 
 
 def _cell(c: dict) -> str:
@@ -283,6 +302,15 @@ def coverage_markdown(out: dict, replications: int, wall_time_s: float | None = 
                      + f" | {row['mean_runs']:.1f} | {row['stopped_at_target']} | "
                        f"{row['mean_width_68']:.3f} / {row['mean_width_marginal_68']:.3f} | "
                        f"{row['rms_error']:.3f} / {row['rms_error_marginal']:.3f} |")
+    lines += ["", "Each interval against its nominal level (Wilson 95 % interval of the fraction: 'as stated' holds "
+              "the nominal, 'over' lies above it (conservative), 'UNDER' below it (overconfident)). The conditional "
+              "interval is the headline (at the sliding test's mu); with a drawn sliding test the marginal is the one "
+              "that carries its spread:", "",
+              "| sliding test | unstated scatter | cond. 68 % | cond. 95 % | marg. 68 % | marg. 95 % |",
+              "|---|---|---|---|---|---|"]
+    for row in out["summary"]:
+        lines.append(f"| {row['sliding']} | {row['scatter_factor']:g} | "
+                     + " | ".join(judgement(row[k], NOMINAL[k]) for k in INTERVALS) + " |")
     lines += ["", "Per hidden pair (conditional 68 % / 95 %, marginal 68 % / 95 %: covered/stated):", "",
               "| mu0 | mu_r0 | sliding test | unstated scatter | no interval | cond. 68 % | cond. 95 % | marg. 68 % "
               "| marg. 95 % | mean runs | median - mu_r0 (mean) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -294,6 +322,27 @@ def coverage_markdown(out: dict, replications: int, wall_time_s: float | None = 
                      + " | ".join(f"{row[k]['covered']}/{row[k]['n']}" for k in INTERVALS)
                      + f" | {row['mean_runs']:.1f} | {np.mean(bias) if bias else float('nan'):+.4f} |")
     return "\n".join(lines) + "\n"
+
+
+def write_coverage(out: dict, out_md: Path, out_csv: Path | None, wall_time_s: float) -> None:
+    """The coverage table (Markdown) and, when asked, every loop's record (CSV)."""
+    atomic.write_text(out_md, coverage_markdown(out, out["replications_done"], wall_time_s))
+    if out_csv is not None:
+        atomic.write_csv(out_csv, [asdict(r) for r in out["records"]])
+
+
+def coverage_stage(settings: dict, out_md: Path, out_csv: Path) -> dict:
+    """Rule calibration_coverage: the profile's ``calibration.coverage`` (replications, scatter
+    factors, seed) on its own design and measurements (``settings``: the job's calibration
+    settings, shearcal.workflow_support.calibration_settings_of)."""
+    spec = settings["calibration"]["coverage"]
+    if not spec:
+        raise ValueError("calibration.coverage is not configured: nothing to run")
+    start = time.monotonic()
+    out = coverage(spec["replications"], scatter_factors=tuple(spec["scatter_factors"]), seed=spec["seed"],
+                   config=settings)
+    write_coverage(out, out_md, out_csv, time.monotonic() - start)
+    return out
 
 
 def main(argv=None) -> int:
@@ -319,11 +368,7 @@ def main(argv=None) -> int:
     deadline = start + 60 * args.max_minutes if args.max_minutes else None
     out = coverage(args.replications, scatter_factors=tuple(args.scatter_factors), seed=args.seed, progress=progress,
                    deadline=deadline)
-    atomic.write_text(args.out, coverage_markdown(out, out["replications_done"], time.monotonic() - start))
-    if args.records:
-        rows = [asdict(r) for r in out["records"]]
-        text = ",".join(rows[0]) + "\n" + "".join(",".join(str(v) for v in r.values()) + "\n" for r in rows)
-        atomic.write_text(args.records, text)
+    write_coverage(out, args.out, args.records, time.monotonic() - start)
     return 0
 
 
