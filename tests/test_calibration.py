@@ -198,3 +198,39 @@ def test_the_e_report_line_inverts_to_the_known_root():
     # the SE follows the runs' SEs: four times their noise, four times the SE
     root4, se4, _ = invert_line(x, 0.3 + 0.6 * x, np.full(3, 0.008), 0.43)
     assert se4 == pytest.approx(4 * se) and se > 0
+
+
+@pytest.mark.parametrize("top, extrapolated", [(0.2, True), (0.4, False)])
+def test_a_grid_that_stops_below_the_answer_says_its_crossing_is_an_extrapolation(tmp_path, top, extrapolated):
+    """The sweep's own calibration when the answer (mu_r ~ 0.25 here) lies past the grid's last
+    mu_r column: the GP's crossing there is not data, and sweep.md says so (not when the grid
+    holds the answer)."""
+    import json
+
+    import xarray as xr
+
+    from shearcal.calibration.stage import run_sweep
+    from shearcal.core.config import load_config
+    from shearcal.workflow_support import calibration_settings_of
+
+    mus, murs = [0.15, 0.25, 0.35], [float(v) for v in np.linspace(0.0, top, 5)]
+    cfg = load_config(REPO / "config/config.yaml")
+    cfg["sweep"] = {"mu": mus, "mu_r": murs}
+    cfg["calibration"]["experiment"] = {"mu_star": float(surface([(0.25, 0.25)])[0]), "mu_star_pm": 0.01}
+    cfg["calibration"]["sliding"] = {"mu": 0.25, "mu_pm": 0.03}
+    settings = calibration_settings_of(cfg, "sweep")
+    paths = []
+    for i, (a, b) in enumerate((a, b) for a in mus for b in murs):
+        m = float(surface([(a, b)])[0])
+        attrs = {"run_name": f"r{i}", "status": "ok", "status_reason": "", "cpu_time_s": 1.0,
+                 "run_parameters": json.dumps({"sliding_friction": a, "rolling_friction": b})}
+        for attr in ("steady_mu_star", "steady_mu_star_zz", "steady_solid_fraction", "steady_coordination"):
+            attrs.update({f"{attr}_mean": m, f"{attr}_sem": SE})
+        paths.append(tmp_path / f"r{i}.nc")
+        xr.Dataset(attrs=attrs).to_netcdf(paths[-1])
+    ds = run_sweep(settings, paths, tmp_path / "sweep.nc", tmp_path / "sweep.md", tmp_path / "figure7.png")
+    text = (tmp_path / "sweep.md").read_text()
+    assert ds.attrs["grid_extrapolated"] == int(extrapolated)
+    assert ("the emulator's extrapolation past its runs" in text) == extrapolated
+    if not extrapolated:  # the grid holds the answer: its calibration finds it
+        assert ds.attrs["grid_mu_r_median"] == pytest.approx(0.25, abs=0.03)

@@ -5,6 +5,7 @@ mu_r. The thresholds are binomial tails at the nominal coverage, not hand-typed 
 full table (more replications) is ``python -m shearcal.calibration.coverage``."""
 
 import csv
+import dataclasses
 import math
 
 import numpy as np
@@ -95,6 +96,7 @@ def test_the_summary_counts_loops_without_an_interval_apart():
         return r
 
     records = [rec("ok", True), rec("ok", False), rec("ok", True), rec("unreachable", None), rec("ok", True, "drawn")]
+    records[3].no_interval_why = "mu_outside"
     exact, drawn = cov.summarise(records)
     assert (exact["sliding"], exact["loops"], exact["no_interval"]) == ("exact", 4, 1)
     assert exact["mu_r_68"]["covered"] == 2 and exact["mu_r_68"]["n"] == 3
@@ -105,6 +107,7 @@ def test_the_summary_counts_loops_without_an_interval_apart():
                                   "records": records, "summary": [exact, drawn], "seed": SEED,
                                   "stated_pm_factor": 1.0}, 1)
     assert "| exact | 1 | 4 | 1 | 0.67 [" in text and "(2/3)" in text
+    assert "No interval in 1 of 5 loops: 1 with the sliding test's mu outside" in text
     assert math.isnan(cov.wilson(0, 0)[0])
 
 
@@ -143,3 +146,13 @@ def test_the_smoke_dag_writes_the_coverage_of_its_own_design(smoke_tree):
         assert cal["mu_r_range"][0] < float(r["mu_r0"]) < cal["mu_r_range"][1]
         assert int(r["runs"]) <= cal["max_runs"]
     assert sum(r["status"] == "ok" for r in rows) > n / 2
+
+
+def test_a_loop_without_an_interval_says_why(settings):
+    """A sliding test drawn far outside the box (an SD of 10): no interval, and the record says
+    it was the sliding test's mu, not the experiment, that the box could not hold."""
+    cal, material = settings
+    wide = dataclasses.replace(material, mu_pm=10.0)
+    rec = cov.closed_loop(cal, wide, 0.22, 0.27, sliding="drawn", seed=SEED, pair=2, replication=0)
+    assert rec.status == "unreachable" and rec.no_interval_why == "mu_outside"
+    assert rec.mu_r_68 is None and math.isnan(rec.width_68)

@@ -162,6 +162,17 @@ class LoopRecord:
     mu_r_95: bool | None = None
     mu_r_marginal_68: bool | None = None
     mu_r_marginal_95: bool | None = None
+    no_interval_why: str = ""  # for a loop without an interval: NO_INTERVAL_KINDS' key
+
+
+# why a loop stated no interval (calibrate()'s reason, by kind): the first is refused by the
+# workflow before any run (a sliding-test mu outside calibration.mu_range), the loops' box is fixed
+NO_INTERVAL_KINDS = {"mu_outside": "the sliding test's mu outside the swept mu range",
+                     "not_reached": "mu*_exp not reached at the sliding test's mu within the mu_r range"}
+
+
+def _no_interval_kind(reason: str) -> str:
+    return "mu_outside" if "lies outside the swept mu range" in reason else "not_reached"
 
 
 def _draws(seed: int, pair: int, replication: int) -> tuple[float, float, np.random.SeedSequence]:
@@ -191,7 +202,9 @@ def closed_loop(cal: dict, material: Measurements, mu0: float, mu_r0: float, sli
     rec = LoopRecord(pair, mu0, mu_r0, sliding, scatter_factor, replication, mu_star_exp, mu_s, r["status"],
                      len(loop["x"]), loop["iterations"], loop["stop"], loop["simulation_sd_mu_r"],
                      excess_noise_sd=loop["emulator"].excess_noise_sd)
-    if r["status"] == "ok":
+    if r["status"] != "ok":
+        rec.no_interval_why = _no_interval_kind(r["reason"])
+    else:
         rec.mu_r_median, rec.mu_r_marginal_median = r["mu_r_median"], r["mu_r_marginal_median"]
         rec.width_68 = r["mu_r_68"][1] - r["mu_r_68"][0]
         rec.width_marginal_68 = r["mu_r_marginal_68"][1] - r["mu_r_marginal_68"][0]
@@ -302,6 +315,13 @@ def coverage_markdown(out: dict, replications: int, wall_time_s: float | None = 
                      + f" | {row['mean_runs']:.1f} | {row['stopped_at_target']} | "
                        f"{row['mean_width_68']:.3f} / {row['mean_width_marginal_68']:.3f} | "
                        f"{row['rms_error']:.3f} / {row['rms_error_marginal']:.3f} |")
+    missing = [r for r in records if r.status != "ok"]
+    if missing:
+        counts = {k: sum(r.no_interval_why == k for r in missing) for k in NO_INTERVAL_KINDS}
+        lines += ["", f"No interval in {len(missing)} of {len(records)} loops: "
+                  + "; ".join(f"{counts[k]} with {text}" for k, text in NO_INTERVAL_KINDS.items())
+                  + ". The first kind the workflow refuses before any run (the config check: widen "
+                    "calibration.mu_range); here the box stays the profile's while the sliding test is drawn."]
     lines += ["", "Each interval against its nominal level (Wilson 95 % interval of the fraction: 'as stated' holds "
               "the nominal, 'over' lies above it (conservative), 'UNDER' below it (overconfident)). The conditional "
               "interval is the headline (at the sliding test's mu); with a drawn sliding test the marginal is the one "

@@ -288,6 +288,16 @@ def run_sweep(settings: dict, runs: list[Path], out_nc: Path, out_md: Path, out_
             lines += ["", f"The whole grid's calibration ({cal['bulk_friction']}): mu_r = {result['mu_r_median']:.3f} "
                           f"(68%: {result['mu_r_68'][0]:.3f} to {result['mu_r_68'][1]:.3f}), simulation SD "
                           f"{result['budget']['simulation']:.4f}, at mu = {meas.mu:.3f}."]
+            # an answer past the grid's last column is the emulator's extrapolation (it reverts to
+            # its mean there): not a reference for the sequential design, whatever its SD says
+            top = max(murs)
+            ds.attrs["grid_extrapolated"] = int(result["mu_r_68"][1] > top)
+            if result["mu_r_68"][1] > top:
+                where = "beyond" if result["mu_r_median"] > top else "within its 68 % interval of"
+                lines.append(f"The answer lies {where} the grid's last rolling friction, mu_r = {top:g}: there the "
+                             f"crossing is the emulator's extrapolation past its runs, not a measurement of the grid "
+                             f"(the sequential design's box reaches mu_r = {cal['mu_r_range'][1]:g}). A reference for "
+                             f"the design needs sweep.mu_r past {result['mu_r_68'][1]:.2f}.")
         else:
             ds.attrs.update(grid_status=result["status"], grid_status_reason=result["reason"])
         # the paper's Table 7 beside either observable: its values agree with tau/sigma_zz within 0.01
