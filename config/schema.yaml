@@ -211,6 +211,21 @@ properties:
           insertion seeds [1] of the verification runs: the calibrated pair run once per seed (new
           packings) on the calibration's base, their mu* beside mu*_exp and beside the emulator's
           prediction there (rule calibration_verification, target calibrate; none: not run)
+      sheared_solid_fraction:
+        type: [object, "null"]
+        additionalProperties: false
+        default: null
+        description: >
+          a second measurement (issue 27.3; null: none): the bed's solid fraction in the
+          pre-shear's steady state (its bulk density there over the particle density), compared
+          with the HSS run's steady solid fraction on the same stress. Not the FT4's conditioned
+          bulk density: that is a loose bed before any normal stress, another protocol. It enters
+          calibration.md's joint posterior beside mu*_exp and the sliding test
+        required: [value, pm, source]
+        properties:
+          value: {type: number, minimum: 0.3, exclusiveMaximum: 0.7405, description: "solid fraction [1] (a sphere packing: below pi/sqrt(18) = 0.7405)"}
+          pm: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "its +- (an SD) [1]"}
+          source: {type: string, minLength: 1, description: "where the value comes from (instrument, protocol, or why it is made up)"}
       coverage:
         type: [object, "null"]
         additionalProperties: false

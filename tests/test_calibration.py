@@ -234,3 +234,16 @@ def test_a_grid_that_stops_below_the_answer_says_its_crossing_is_an_extrapolatio
     assert ("the emulator's extrapolation past its runs" in text) == extrapolated
     if not extrapolated:  # the grid holds the answer: its calibration finds it
         assert ds.attrs["grid_mu_r_median"] == pytest.approx(0.25, abs=0.03)
+
+
+@pytest.mark.parametrize("value, words", [
+    ({"value": 0.8, "pm": 0.005, "source": "x"}, "0.8"),             # denser than any sphere packing
+    ({"value": 0.59, "pm": 0.0, "source": "x"}, "pm"),              # no uncertainty
+    ({"value": 0.59, "pm": 0.005}, "source"),                       # where it comes from: required
+])
+def test_a_bad_solid_fraction_is_refused_before_any_run(value, words):
+    cfg = layered_config(REPO / "config/config.yaml")
+    cfg["calibration"]["sheared_solid_fraction"] = value
+    with pytest.raises(ConfigError, match="sheared_solid_fraction") as err:
+        validate_config(cfg)
+    assert words in str(err.value)

@@ -315,6 +315,13 @@ def test_a_users_own_material_goes_through_the_same_dag(smoke_tree):
     # its runs are its own (its particles): named apart from the glass beads' by their folder
     with xr.open_dataset(next((smoke_tree / "results/synthetic_smoke/hss").glob("*/run.nc"))) as run:
         assert yaml.safe_load(run.attrs["config"])["material"]["diameter_m"] == 1.0e-3
+    # its second measurement (issue 27.3): the joint posterior beside the headline, each set's row
+    material = yaml.safe_load((REPO / "config/materials/synthetic_smoke.yaml").read_text())["calibration"]
+    assert ds.attrs["sheared_solid_fraction"] == material["sheared_solid_fraction"]["value"]
+    lo, med, hi = (ds.attrs[f"joint_mu_r_{k}"] for k in ("68_low", "median", "68_high"))
+    assert lo <= med <= hi
+    md = (smoke_tree / "results/synthetic_smoke/calibration/calibration.md").read_text()
+    assert "## Several measurements at once" in md and "| sheared solid fraction + sliding test |" in md
 
 
 # ---- issue 14: the reproduction report, the HSS force networks, docs/measured snapshots ----------

@@ -14,6 +14,9 @@ calibration:
   # the FT4 data as the instrument gives it: mu*_exp is the pre-shear's steady tau/sigma
   experiment: {yield_locus_file: data/experimental/synthetic_smoke/yield_locus.csv}
   sliding: {file: data/experimental/synthetic_smoke/sliding_test.csv}
+  # a second measurement for the joint posterior (issue 27.3): made up like the rest of this
+  # material, near what its 300-sphere smoke runs read
+  sheared_solid_fraction: {value: 0.59, pm: 0.005, source: "made up (the synthetic material): a CI check of the joint posterior's path"}
 
 report:                         # docs/measured/ holds the default profile's snapshots: none of this profile by default
   snapshot_files: null

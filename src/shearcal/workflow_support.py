@@ -151,6 +151,7 @@ CALIBRATION_JOB_KEYS = {
     "e_report": ("report_E",),
     "verification": ("verification_seeds",),
     "coverage": ("coverage",),
+    "final": ("sheared_solid_fraction",),  # the joint posterior of calibration.md: the design never reads it
 }
 # a job that reads another job's keys too: the coverage loops run the design's own stopping rules
 CALIBRATION_JOB_READS = {"coverage": ("iteration",)}

@@ -18,6 +18,12 @@ OBSERVABLES = {
     "tau_over_P": ("steady_mu_star_mean", "steady_mu_star_sem", "tau_xz / P (eq 28)"),
 }
 
+# observables a calibration may add beside the bulk friction (shearcal.calibration.joint)
+EXTRA_OBSERVABLES = {
+    "sheared_solid_fraction": ("steady_solid_fraction_mean", "steady_solid_fraction_sem",
+                               "steady solid fraction of the sheared HSS run"),
+}
+
 
 def run_for_name(config: dict, name: str) -> dict | None:
     """The calibration run called ``name``, if it is one (any pair on the calibration's base)."""
@@ -42,7 +48,7 @@ def run_for_name(config: dict, name: str) -> dict | None:
 
 def observations(paths, observable: str) -> dict:
     """(mu, mu_r), mu* and its SE of each run, and the runs left out (status not ok) with why."""
-    mean_key, sem_key, _ = OBSERVABLES[observable]
+    mean_key, sem_key, _ = {**OBSERVABLES, **EXTRA_OBSERVABLES}[observable]
     x, y, se, names, costs, left_out, tried = [], [], [], [], [], [], []
     for p in paths:
         with xr.open_dataset(p) as ds:

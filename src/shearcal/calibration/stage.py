@@ -12,11 +12,11 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from shearcal.calibration import design, plots
+from shearcal.calibration import design, joint, plots
 from shearcal.calibration.emulator import fit_emulator, leave_one_out
 from shearcal.core.measurements import read_measurements
 from shearcal.calibration.inversion import calibrate
-from shearcal.calibration.runs import OBSERVABLES, observations
+from shearcal.calibration.runs import EXTRA_OBSERVABLES, OBSERVABLES, observations
 from shearcal.core import atomic
 from shearcal.core.config import calibration_run, hss_run_name, merge_run
 from shearcal.core.statistics import invert_line
@@ -189,6 +189,41 @@ def summary_markdown(ds: xr.Dataset, title: str, other: dict | None = None) -> s
     return "\n".join(lines) + "\n"
 
 
+def _joint_section(settings: dict, runs: list[Path], em, meas) -> tuple[dict, list[str]]:
+    """The joint posterior of mu*_exp, the sheared solid fraction and the sliding test
+    (shearcal.calibration.joint) from the design's runs: attrs for calibration.nc and the
+    section of calibration.md. The design's proposals followed mu*_exp alone."""
+    cal = settings["calibration"]
+    sf = cal["sheared_solid_fraction"]
+    lower, upper = _bounds(cal)
+    phi = observations(runs, "sheared_solid_fraction")
+    em_phi = fit_emulator(phi["x"], phi["y"], phi["se"], lower, upper, seed=cal["seed"])
+    loo = leave_one_out(em_phi, phi["x"], phi["y"], phi["se"])
+    label = OBSERVABLES[cal["bulk_friction"]][2]
+    observables = [joint.Observable("bulk_friction", f"mu*_exp ({label})", meas.mu_star, meas.mu_star_pm, em),
+                   joint.Observable("sheared_solid_fraction", "sheared solid fraction", float(sf["value"]),
+                                    float(sf["pm"]), em_phi)]
+    prior = (meas.mu, meas.mu_pm)
+    rows = joint.contributions(observables, prior, lower, upper)
+    whole = rows[0]
+    attrs = {"sheared_solid_fraction": float(sf["value"]), "sheared_solid_fraction_pm": float(sf["pm"]),
+             "sheared_solid_fraction_source": sf["source"], "joint_valley_broken": int(whole["valley_broken"]),
+             "joint_correlation": whole["correlation"], "joint_solid_fraction_loo_rms_z": loo["rms_z"]}
+    for key in ("mu", "mu_r"):
+        attrs[f"joint_{key}_median"] = whole[f"{key}_median"]
+        attrs[f"joint_{key}_68_low"], attrs[f"joint_{key}_68_high"] = whole[f"{key}_68"]
+        attrs[f"joint_{key}_95_low"], attrs[f"joint_{key}_95_high"] = whole[f"{key}_95"]
+    lines = ["## Several measurements at once", "",
+             f"Sheared solid fraction {sf['value']:g} +- {sf['pm']:g} ({sf['source']}), against the runs' "
+             f"{EXTRA_OBSERVABLES['sheared_solid_fraction'][2]} (its own emulator of the same {len(phi['y'])} runs: "
+             f"leave-one-out RMS z {loo['rms_z']:.2f}, largest |error| {loo['max_abs_error']:.4f}). The posterior over (mu, mu_r) of each set of measurements, "
+             "marginal medians with their 68 % intervals; each row leaves one measurement out:", "",
+             *joint.contributions_markdown(rows, prior), "",
+             "The headline above is mu*_exp's at the sliding test's mu; this section's pair is what the measurements "
+             "say together. The design chose its runs for mu*_exp alone."]
+    return attrs, lines
+
+
 def run_final(settings: dict, iterations: list[Path], runs: list[Path], out_nc: Path, out_md: Path,
               out_fig7: Path, out_map: Path) -> xr.Dataset:
     """The calibration from every run of the sequential design."""
@@ -207,12 +242,17 @@ def run_final(settings: dict, iterations: list[Path], runs: list[Path], out_nc: 
                                                                   "reason")} for h in history]),
              "other_observable": other_name, "other_observable_mu_r_median": other.get("mu_r_median", float("nan")),
              "other_observable_shift_mu_r": shift}
+    joint_lines = []
+    if cal.get("sheared_solid_fraction"):
+        joint_attrs, joint_lines = _joint_section(settings, runs, em, meas)
+        extra.update(joint_attrs)
     ds = calibration_dataset(settings, obs, em, meas, result, loo, extra)
     atomic.write_netcdf(ds, out_nc)
     notes = {"Design": f"{len(history)} iterations, {len(obs['y'])} runs; stopped: {history[-1]['reason']}",
              "Other normalisation": f"with {OBSERVABLES[other_name][2]} the calibrated mu_r would be "
                                     f"{other.get('mu_r_median', float('nan')):.3f} ({shift:+.3f})"}
-    atomic.write_text(out_md, summary_markdown(ds, f"Calibration of {meas.material} ({settings['profile']} profile)", notes))
+    text = summary_markdown(ds, f"Calibration of {meas.material} ({settings['profile']} profile)", notes)
+    atomic.write_text(out_md, text + ("\n" + "\n".join(joint_lines) + "\n" if joint_lines else ""))
     label = OBSERVABLES[cal["bulk_friction"]][2]
     plots.plot_figure7(obs, em, result, meas, label, out_fig7)
     plots.plot_map(obs, result, meas, label, out_map)
