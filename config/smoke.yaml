@@ -83,7 +83,7 @@ calibration:                    # the loop end to end on tiny systems: start, tw
   max_iterations: 3
   report_E: [2.5e+7]
   verification_seeds: [4242]   # one packing: the DAG path (the scatter of several: unit-tested)
-  coverage: {replications: 1}  # 12 closed loops on the surrogate: the rule's path (its statistics: unit-tested)
+  coverage: {replications: 1, scatter_factors: [1.0]}  # 12 closed loops on the surrogate: the rule's path (its statistics: unit-tested)
 sweep:                          # a 2 x 2 corner
   mu: [0.15, 0.35]
   mu_r: [0.0, 0.2]
