@@ -165,7 +165,8 @@ calibration:
   # the stated intervals against a known truth (issue 27.2): closed loops of this design on the
   # analytic surrogate, 6 hidden pairs x 2 sliding-test cases x 2 scatter factors each (1.5: about
   # what the replicas found of the SE stated before the steady estimator)
-  coverage: {replications: 10, scatter_factors: [1.0, 1.5]}
+  # and the joint posterior with a sheared solid fraction to +- 0.005 (a bulk density to ~1 %)
+  coverage: {replications: 10, scatter_factors: [1.0, 1.5], solid_fraction_pm: 0.005}
 sweep:                          # paper Fig. 7: the grid on the calibration's numerics
   mu: [0.05, 0.15, 0.25, 0.35, 0.45]
   mu_r: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25]

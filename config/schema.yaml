@@ -247,6 +247,12 @@ properties:
             default: [1.0]
             description: "runs scatter by factor x their stated SE [1] (1: the SE is right; the replicas stage measures it)"
           seed: {type: integer, minimum: 0, default: 0, description: "seed of the loops' experiment, sliding-test and run draws"}
+          solid_fraction_pm:
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            maximum: 0.1
+            default: null
+            description: "also a measured sheared solid fraction with this +- [1], and the joint posterior's coverage (null: not)"
       report_E:
         type: array
         items: {type: number, exclusiveMinimum: 0, maximum: 1.0e+13}

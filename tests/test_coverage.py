@@ -17,6 +17,7 @@ from shearcal.core.config import load_config
 
 SEED = 0  # the module's CLI default: these loops are its first replication
 ALPHA = 0.001  # a correct interval fails the coverage tests below this often
+PHI_PM = 0.005  # the default profile's solid_fraction_pm
 
 
 @pytest.fixture(scope="module")
@@ -32,8 +33,9 @@ def loops(settings, **kw):
 
 @pytest.fixture(scope="module")
 def honest(settings):
-    """One loop per hidden pair: the sliding test exact, runs scattering as they state."""
-    return loops(settings, sliding="exact", scatter_factor=1.0)
+    """One loop per hidden pair: the sliding test exact, runs scattering as they state, and a
+    sheared solid fraction measured beside mu*_exp (the joint posterior's intervals)."""
+    return loops(settings, sliding="exact", scatter_factor=1.0, solid_fraction_pm=PHI_PM)
 
 
 def test_the_surrogate_resembles_the_sweep():
@@ -146,6 +148,9 @@ def test_the_smoke_dag_writes_the_coverage_of_its_own_design(smoke_tree):
         assert cal["mu_r_range"][0] < float(r["mu_r0"]) < cal["mu_r_range"][1]
         assert int(r["runs"]) <= cal["max_runs"]
     assert sum(r["status"] == "ok" for r in rows) > n / 2
+    if spec["solid_fraction_pm"] is not None:  # the joint posterior: an interval in every loop
+        assert "With a sheared solid fraction measured to" in md
+        assert all(r["joint_mu_r_68"] in ("True", "False") for r in rows)
 
 
 def test_a_loop_without_an_interval_says_why(settings):
@@ -156,3 +161,39 @@ def test_a_loop_without_an_interval_says_why(settings):
     rec = cov.closed_loop(cal, wide, 0.22, 0.27, sliding="drawn", seed=SEED, pair=2, replication=0)
     assert rec.status == "unreachable" and rec.no_interval_why == "mu_outside"
     assert rec.mu_r_68 is None and math.isnan(rec.width_68)
+
+
+def test_the_surrogate_solid_fraction_resembles_the_sweep():
+    """Falls with mu and with mu_r, in the sweep's range (0.55-0.63), and its iso-lines cross
+    mu*'s valley: along the valley's direction phi still changes."""
+    mu, mu_r = np.meshgrid(np.linspace(0.05, 0.45, 9), np.linspace(0.0, 0.25, 6), indexing="ij")
+    phi = cov.truth_solid_fraction(mu, mu_r)
+    assert 0.54 < phi.min() < 0.56 and 0.62 < phi.max() < 0.64
+    assert np.all(np.diff(phi, axis=0) < 0) and np.all(np.diff(phi, axis=1) <= 0)
+    h = 1e-6
+    grad = [(f(0.22 + h, 0.27) - f(0.22, 0.27)) / h for f in (cov.truth, cov.truth_solid_fraction)]
+    grad_r = [(f(0.22, 0.27 + h) - f(0.22, 0.27)) / h for f in (cov.truth, cov.truth_solid_fraction)]
+    along = np.array([grad_r[0], -grad[0]]) / math.hypot(grad_r[0], grad[0])  # mu*'s iso-line
+    assert abs(grad[1] * along[0] + grad_r[1] * along[1]) > 0.03  # phi changes along it
+
+
+def test_the_joint_posterior_covers_and_narrows_mu(settings, honest):
+    """With a solid fraction the joint intervals of mu and mu_r cover as a binomial at their
+    nominal level allows, and mu is narrower than the sliding test alone says."""
+    cal, material = settings
+    n = len(honest)
+    for name in ("joint_mu_95", "joint_mu_r_95"):
+        covered = sum(getattr(r, name) for r in honest)
+        assert covered >= stats.binom.ppf(ALPHA, n, 0.95), (name, covered, n)
+    prior_width = 2 * material.mu_pm  # the sliding test's 68 % width
+    assert np.mean([r.joint_width_mu_68 for r in honest]) < 0.8 * prior_width
+
+
+def test_a_loop_without_a_solid_fraction_is_the_loop_with_it_minus_the_joint(settings, honest):
+    """The solid fraction draws from its own stream: leaving it out changes no other number."""
+    cal, material = settings
+    mu0, mu_r0 = cov.hidden_pairs(cal)[0]
+    plain = cov.closed_loop(cal, material, mu0, mu_r0, "exact", 1.0, SEED, 0, 0)
+    assert plain.joint_mu_68 is None and math.isnan(plain.joint_width_mu_68)
+    assert (plain.mu_r_median, plain.runs, plain.mu_star_exp) == (honest[0].mu_r_median, honest[0].runs,
+                                                                   honest[0].mu_star_exp)

@@ -26,6 +26,16 @@ prior: ``mu_r_marginal_68``/``_95``). A calibration that states no interval (sta
 ``unreachable``: mu_s outside the swept mu range, or mu*_exp not reached) is counted apart, not as
 a cover or a miss.
 
+With ``solid_fraction_pm`` a loop also measures a sheared solid fraction (issue 27.3): its truth
+
+    phi(mu, mu_r) = 0.647 - 0.077 mu / (mu + 0.12) - 0.37 mu mu_r
+
+(the default sweep's steady phi within RMS 0.003, docs/measured/default_sweep.md: it falls with mu
+and, more slowly, with mu_r, so its iso-lines cross mu*'s valley at an angle), phi_exp = truth +
+N(0, pm^2), the design's runs read it with SE ``RUN_SE_PHI``, and the joint posterior of
+``shearcal.calibration.joint`` (mu*_exp, phi_exp and the sliding test) states intervals of mu and
+mu_r, recorded as ``joint_*``. The design still follows mu*_exp alone.
+
 Rule calibration_coverage runs it on the profile's ``calibration.coverage`` (in all);
 ``python -m shearcal.calibration.coverage --replications N --out coverage.md`` runs R
 replications of every hidden pair (``hidden_pairs``) for both sliding-test cases and the scatter
@@ -44,7 +54,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from shearcal.calibration import design
+from shearcal.calibration import design, joint
 from shearcal.calibration.emulator import fit_emulator
 from shearcal.calibration.inversion import calibrate
 from shearcal.core import atomic
@@ -52,6 +62,7 @@ from shearcal.core.config import load_config
 from shearcal.core.measurements import Measurements, read_measurements
 
 RUN_SE = 0.003  # the standard error a surrogate run states (the real runs state ~0.002-0.005)
+RUN_SE_PHI = 0.0005  # and of its steady solid fraction (the sweep's runs: ~0.0003-0.001)
 
 # hidden true pairs (mu0, mu_r0) across the profile's box, as fractions of its mu and mu_r
 # ranges: in the default box ([0.05, 0.45] x [0, 0.4]) (0.10, 0.10), (0.12, 0.28), (0.22, 0.27),
@@ -67,13 +78,21 @@ def hidden_pairs(cal: dict) -> tuple[tuple[float, float], ...]:
 
 SLIDING_CASES = ("exact", "drawn")  # mu_s = mu0, or mu_s ~ N(mu0, sd)
 INTERVALS = ("mu_r_68", "mu_r_95", "mu_r_marginal_68", "mu_r_marginal_95")
-NOMINAL = {"mu_r_68": 0.68, "mu_r_95": 0.95, "mu_r_marginal_68": 0.68, "mu_r_marginal_95": 0.95}
+JOINT_INTERVALS = ("joint_mu_68", "joint_mu_95", "joint_mu_r_68", "joint_mu_r_95")
+NOMINAL = {"mu_r_68": 0.68, "mu_r_95": 0.95, "mu_r_marginal_68": 0.68, "mu_r_marginal_95": 0.95,
+           "joint_mu_68": 0.68, "joint_mu_95": 0.95, "joint_mu_r_68": 0.68, "joint_mu_r_95": 0.95}
 
 
 def truth(mu, mu_r) -> np.ndarray:
     """The surrogate's mu*(mu, mu_r) (the module docstring's formula)."""
     mu, mu_r = np.asarray(mu, float), np.asarray(mu_r, float)
     return 0.12 + 0.30 * mu / (mu + 0.12) + mu / (mu + 0.03) * (0.70 * mu_r - 0.25 * mu_r**2)
+
+
+def truth_solid_fraction(mu, mu_r) -> np.ndarray:
+    """The surrogate's sheared solid fraction phi(mu, mu_r) (the module docstring's formula)."""
+    mu, mu_r = np.asarray(mu, float), np.asarray(mu_r, float)
+    return 0.647 - 0.077 * mu / (mu + 0.12) - 0.37 * mu * mu_r
 
 
 def surrogate_runs(x, rng: np.random.Generator, se: float = RUN_SE,
@@ -163,6 +182,14 @@ class LoopRecord:
     mu_r_marginal_68: bool | None = None
     mu_r_marginal_95: bool | None = None
     no_interval_why: str = ""  # for a loop without an interval: NO_INTERVAL_KINDS' key
+    # with a solid fraction (solid_fraction_pm): the joint posterior's intervals and widths
+    joint_mu_68: bool | None = None
+    joint_mu_95: bool | None = None
+    joint_mu_r_68: bool | None = None
+    joint_mu_r_95: bool | None = None
+    joint_width_mu_68: float = float("nan")
+    joint_width_mu_r_68: float = float("nan")
+    joint_valley_broken: bool | None = None
 
 
 # why a loop stated no interval (calibrate()'s reason, by kind): the first is refused by the
@@ -183,13 +210,41 @@ def _draws(seed: int, pair: int, replication: int) -> tuple[float, float, np.ran
             float(np.random.default_rng(sliding_seq).standard_normal()), runs_seq)
 
 
+def _solid_fraction_stream(seed: int, pair: int, replication: int) -> np.random.Generator:
+    """The solid fraction's own draws (its experiment, then its runs): a fourth child of the
+    loop's seed, so that the first three (and every loop without it) stay as they were."""
+    return np.random.default_rng(np.random.SeedSequence([seed, pair, replication]).spawn(4)[3])
+
+
+def _joint(cal: dict, meas: Measurements, loop: dict, rec: "LoopRecord", pm: float, rng: np.random.Generator,
+           scatter_factor: float) -> None:
+    """The joint posterior of the loop's design with a measured solid fraction (module docstring)."""
+    lower, upper = _bounds(cal)
+    phi_exp = float(truth_solid_fraction(rec.mu0, rec.mu_r0)) + pm * rng.standard_normal()
+    x = loop["x"]
+    phi = truth_solid_fraction(x[:, 0], x[:, 1]) + scatter_factor * RUN_SE_PHI * rng.standard_normal(len(x))
+    em_phi = fit_emulator(x, phi, np.full(len(x), RUN_SE_PHI), lower, upper, seed=cal["seed"])
+    observables = [joint.Observable("bulk_friction", "mu*_exp", meas.mu_star, meas.mu_star_pm, loop["emulator"]),
+                   joint.Observable("sheared_solid_fraction", "solid fraction", phi_exp, pm, em_phi)]
+    prior = (meas.mu, meas.mu_pm)
+    r = joint.joint_posterior(observables, prior, lower, upper)
+    for key, true in (("mu", rec.mu0), ("mu_r", rec.mu_r0)):
+        for level in ("68", "95"):
+            lo, hi = r[f"{key}_{level}"]
+            setattr(rec, f"joint_{key}_{level}", bool(lo <= true <= hi))
+        setattr(rec, f"joint_width_{key}_68", r[f"{key}_68"][1] - r[f"{key}_68"][0])
+    rec.joint_valley_broken = joint.valley_broken(r, prior)
+
+
 def closed_loop(cal: dict, material: Measurements, mu0: float, mu_r0: float, sliding: str = "exact",
                 scatter_factor: float = 1.0, seed: int = 0, pair: int = 0, replication: int = 0,
-                stated_pm_factor: float = 1.0, se: float = RUN_SE) -> LoopRecord:
+                stated_pm_factor: float = 1.0, se: float = RUN_SE,
+                solid_fraction_pm: float | None = None) -> LoopRecord:
     """One closed loop for the hidden pair (mu0, mu_r0) (the module docstring). ``material``
     gives the experiment's +- (mu*_exp is drawn with it) and the sliding test's SD;
     ``stated_pm_factor`` scales the +- the calibration is told (1: the truth; < 1 a likelihood
-    that claims too much, for tests that the loop can fail)."""
+    that claims too much, for tests that the loop can fail); ``solid_fraction_pm``: also a
+    measured solid fraction with that +-, and the joint posterior's intervals."""
     if sliding not in SLIDING_CASES:
         raise ValueError(f"sliding = {sliding!r}: one of {SLIDING_CASES}")
     z_exp, z_sliding, runs_seq = _draws(seed, pair, replication)
@@ -211,6 +266,8 @@ def closed_loop(cal: dict, material: Measurements, mu0: float, mu_r0: float, sli
         for key in INTERVALS:
             lo, hi = r[key]
             setattr(rec, key, bool(lo <= mu_r0 <= hi))
+    if solid_fraction_pm is not None:  # the joint posterior states intervals whatever the status
+        _joint(cal, meas, loop, rec, solid_fraction_pm, _solid_fraction_stream(seed, pair, replication), scatter_factor)
     return rec
 
 
@@ -244,13 +301,22 @@ def summarise(records: list[LoopRecord], by=("sliding", "scatter_factor")) -> li
             k = sum(bool(getattr(r, name)) for r in ok)
             row[name] = {"covered": k, "n": len(ok), "fraction": k / len(ok) if ok else float("nan"),
                          "wilson_95": wilson(k, len(ok))}
+        stated = [r for r in recs if r.joint_mu_68 is not None]  # the joint posterior: every loop
+        for name in JOINT_INTERVALS:
+            k = sum(bool(getattr(r, name)) for r in stated)
+            row[name] = {"covered": k, "n": len(stated), "fraction": k / len(stated) if stated else float("nan"),
+                         "wilson_95": wilson(k, len(stated))}
+        row["joint_mean_width_mu_68"] = float(np.mean([r.joint_width_mu_68 for r in stated])) if stated else float("nan")
+        row["joint_mean_width_mu_r_68"] = (float(np.mean([r.joint_width_mu_r_68 for r in stated])) if stated
+                                           else float("nan"))
+        row["joint_valley_broken"] = sum(bool(r.joint_valley_broken) for r in stated)
         rows.append(row)
     return rows
 
 
 def coverage(replications: int, pairs=None, sliding_cases=SLIDING_CASES, scatter_factors=(1.0, 2.0),
              seed: int = 0, config: dict | None = None, stated_pm_factor: float = 1.0, se: float = RUN_SE,
-             progress=None, deadline: float | None = None) -> dict:
+             progress=None, deadline: float | None = None, solid_fraction_pm: float | None = None) -> dict:
     """``replications`` closed loops of every pair (default: the box's ``hidden_pairs``), sliding-test case and scatter factor; the
     records and their coverage per (sliding case, scatter factor). ``deadline`` (time.monotonic):
     no replication is started after it (``replications_done`` says how many ran, all whole)."""
@@ -265,12 +331,13 @@ def coverage(replications: int, pairs=None, sliding_cases=SLIDING_CASES, scatter
             for sliding in sliding_cases:
                 for factor in scatter_factors:
                     records.append(closed_loop(cal, material, mu0, mu_r0, sliding, factor, seed, i, rep,
-                                               stated_pm_factor, se))
+                                               stated_pm_factor, se, solid_fraction_pm))
                     if progress is not None:
                         progress(records[-1])
         done += 1
     return {"records": records, "summary": summarise(records), "calibration": cal, "material": material,
-            "replications_done": done, "seed": seed, "stated_pm_factor": stated_pm_factor}
+            "replications_done": done, "seed": seed, "stated_pm_factor": stated_pm_factor,
+            "solid_fraction_pm": solid_fraction_pm}
 
 
 def judgement(cell: dict, nominal: float) -> str:
@@ -331,6 +398,19 @@ def coverage_markdown(out: dict, replications: int, wall_time_s: float | None = 
     for row in out["summary"]:
         lines.append(f"| {row['sliding']} | {row['scatter_factor']:g} | "
                      + " | ".join(judgement(row[k], NOMINAL[k]) for k in INTERVALS) + " |")
+    if out.get("solid_fraction_pm") is not None:
+        lines += ["", f"With a sheared solid fraction measured to +- {out['solid_fraction_pm']:g} (truth phi = 0.647 - "
+                  "0.077 mu/(mu+0.12) - 0.37 mu mu_r, shearcal.calibration.coverage.truth_solid_fraction; the runs "
+                  f"state SE {RUN_SE_PHI:g}): the joint posterior of mu*_exp, phi_exp and the sliding test "
+                  "(shearcal.calibration.joint), over every loop (it states intervals where the conditional states "
+                  "none). Beside it, the marginal mu_r 68 % width of mu*_exp and the sliding test alone (above):", "",
+                  "| sliding test | unstated scatter | loops | mu 68 % | mu 95 % | mu_r 68 % | mu_r 95 % | "
+                  "mean 68 % width mu / mu_r (mu_r without phi) | valley broken |", "|---|---|---|---|---|---|---|---|---|"]
+        for row in out["summary"]:
+            lines.append(f"| {row['sliding']} | {row['scatter_factor']:g} | {row['joint_mu_68']['n']} | "
+                         + " | ".join(f"{_cell(row[k])} {judgement(row[k], NOMINAL[k])}" for k in JOINT_INTERVALS)
+                         + f" | {row['joint_mean_width_mu_68']:.3f} / {row['joint_mean_width_mu_r_68']:.3f} "
+                           f"({row['mean_width_marginal_68']:.3f}) | {row['joint_valley_broken']} |")
     lines += ["", "Per hidden pair (conditional 68 % / 95 %, marginal 68 % / 95 %: covered/stated):", "",
               "| mu0 | mu_r0 | sliding test | unstated scatter | no interval | cond. 68 % | cond. 95 % | marg. 68 % "
               "| marg. 95 % | mean runs | median - mu_r0 (mean) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -360,7 +440,7 @@ def coverage_stage(settings: dict, out_md: Path, out_csv: Path) -> dict:
         raise ValueError("calibration.coverage is not configured: nothing to run")
     start = time.monotonic()
     out = coverage(spec["replications"], scatter_factors=tuple(spec["scatter_factors"]), seed=spec["seed"],
-                   config=settings)
+                   config=settings, solid_fraction_pm=spec.get("solid_fraction_pm"))
     write_coverage(out, out_md, out_csv, time.monotonic() - start)
     return out
 
