@@ -247,3 +247,28 @@ def test_a_bad_solid_fraction_is_refused_before_any_run(value, words):
     with pytest.raises(ConfigError, match="sheared_solid_fraction") as err:
         validate_config(cfg)
     assert words in str(err.value)
+
+
+def test_the_largest_source_is_what_would_tighten_mu_r_most():
+    """Halving a source of the budget (in quadrature): the largest gains most, and the line
+    names it with the combined SD it would leave."""
+    from shearcal.calibration.tightening import tightening, tightening_line
+
+    budget = {"experiment": 0.06, "simulation": 0.007, "numerics": 0.04, "sliding_test": 0.05}
+    rows = tightening(budget)
+    assert [r["source"] for r in rows] == ["experiment", "sliding_test", "numerics", "simulation"]
+    total = math.sqrt(sum(v**2 for v in budget.values()))
+    assert rows[0]["combined"] == pytest.approx(total)
+    assert rows[0]["combined_halved"] == pytest.approx(math.sqrt(total**2 - 0.06**2 + 0.03**2))
+    line = tightening_line({**budget, "numerics": float("nan")})  # a NaN source is left out, not summed
+    assert line.startswith("What would tighten this most: the experiment") and "FT4 repeats" in line
+    assert f"{math.sqrt(0.06**2 + 0.007**2 + 0.05**2):.4f}" in line
+
+
+def test_the_posterior_along_a_valley_is_negatively_correlated():
+    x = grid_points()
+    em = fit_emulator(x, noisy(x, 1), np.full(len(x), SE), LOWER, UPPER)
+    result = calibrate(em, meas_for(0.15, mu_pm=0.08), LOWER, UPPER)
+    assert result["status"] == "ok" and result["correlation"] < -0.5  # more mu, less mu_r for the same mu*
+    narrow = calibrate(em, meas_for(0.15, mu_pm=0.005), LOWER, UPPER)  # a sliding test that pins mu
+    assert abs(narrow["correlation"]) < abs(result["correlation"])

@@ -12,7 +12,7 @@ import numpy as np
 import xarray as xr
 import yaml
 
-from shearcal.calibration import design, joint, plots
+from shearcal.calibration import design, joint, plots, tightening
 from shearcal.calibration.emulator import fit_emulator, leave_one_out
 from shearcal.core.measurements import read_measurements
 from shearcal.calibration.inversion import calibrate
@@ -147,6 +147,7 @@ def calibration_dataset(settings: dict, obs: dict, em, meas, result: dict, loo: 
         for source, sd in result["budget"].items():
             attrs[f"budget_{source}_sd_mu_r"] = sd
         attrs["simulation_fraction_not_crossing"] = result["simulation_fraction_not_crossing"]
+        attrs["posterior_correlation_mu_mu_r"] = result["correlation"]
     ds.attrs.update({k: (json.dumps(v) if isinstance(v, (list, dict)) else v) for k, v in attrs.items()})
     return ds
 
@@ -178,6 +179,11 @@ def summary_markdown(ds: xr.Dataset, title: str, other: dict | None = None) -> s
                              ("numerics", "numerics: the run settings' predicted bias (a bound, not an SD)"),
                              ("sliding_test", "sliding test: mu +- (along the valley)")):
             lines.append(f"| {text} | {a[f'budget_{source}_sd_mu_r']:.4f} |")
+        budget = {source: a[f"budget_{source}_sd_mu_r"] for source in tightening.ACTIONS}
+        lines += ["", tightening.tightening_line(budget), "",
+                  f"The posterior's correlation of mu and mu_r: {a['posterior_correlation_mu_mu_r']:+.2f} "
+                  "(near -1: a valley of equivalent pairs, which only another measurement of mu or of the packing "
+                  "breaks; see the marginal above)."]
         lines.append("")
     lines += [f"Emulator: {a['emulator']}; leave-one-out RMS z = {a['loo_rms_z']:.2f}, largest |error| = "
               f"{a['loo_max_abs_error']:.4f} over {ds.sizes['run']} runs; scatter beyond the runs' SEs: "
