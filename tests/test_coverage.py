@@ -197,3 +197,9 @@ def test_a_loop_without_a_solid_fraction_is_the_loop_with_it_minus_the_joint(set
     assert plain.joint_mu_68 is None and math.isnan(plain.joint_width_mu_68)
     assert (plain.mu_r_median, plain.runs, plain.mu_star_exp) == (honest[0].mu_r_median, honest[0].runs,
                                                                    honest[0].mu_star_exp)
+
+
+def test_the_stage_refuses_to_run_unconfigured(tmp_path):
+    with pytest.raises(ValueError, match="calibration.coverage is not configured"):
+        cov.coverage_stage({"calibration": {"coverage": None}}, tmp_path / "c.md", tmp_path / "c.csv")
+    assert not (tmp_path / "c.md").exists()

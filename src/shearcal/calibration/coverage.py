@@ -89,10 +89,20 @@ def truth(mu, mu_r) -> np.ndarray:
     return 0.12 + 0.30 * mu / (mu + 0.12) + mu / (mu + 0.03) * (0.70 * mu_r - 0.25 * mu_r**2)
 
 
+# phi = a - b mu / (mu + c) - d mu mu_r: a least-squares fit to the default sweep's steady phi
+PHI_COEFFICIENTS = (0.647, 0.077, 0.12, 0.37)
+
+
 def truth_solid_fraction(mu, mu_r) -> np.ndarray:
     """The surrogate's sheared solid fraction phi(mu, mu_r) (the module docstring's formula)."""
+    a, b, c, d = PHI_COEFFICIENTS
     mu, mu_r = np.asarray(mu, float), np.asarray(mu_r, float)
-    return 0.647 - 0.077 * mu / (mu + 0.12) - 0.37 * mu * mu_r
+    return a - b * mu / (mu + c) - d * mu * mu_r
+
+
+def solid_fraction_formula() -> str:
+    a, b, c, d = PHI_COEFFICIENTS
+    return f"phi = {a:g} - {b:g} mu/(mu+{c:g}) - {d:g} mu mu_r"
 
 
 def surrogate_runs(x, rng: np.random.Generator, se: float = RUN_SE,
@@ -399,8 +409,8 @@ def coverage_markdown(out: dict, replications: int, wall_time_s: float | None = 
         lines.append(f"| {row['sliding']} | {row['scatter_factor']:g} | "
                      + " | ".join(judgement(row[k], NOMINAL[k]) for k in INTERVALS) + " |")
     if out.get("solid_fraction_pm") is not None:
-        lines += ["", f"With a sheared solid fraction measured to +- {out['solid_fraction_pm']:g} (truth phi = 0.647 - "
-                  "0.077 mu/(mu+0.12) - 0.37 mu mu_r, shearcal.calibration.coverage.truth_solid_fraction; the runs "
+        lines += ["", f"With a sheared solid fraction measured to +- {out['solid_fraction_pm']:g} (truth "
+                  f"{solid_fraction_formula()}, shearcal.calibration.coverage.truth_solid_fraction; the runs "
                   f"state SE {RUN_SE_PHI:g}): the joint posterior of mu*_exp, phi_exp and the sliding test "
                   "(shearcal.calibration.joint), over every loop (it states intervals where the conditional states "
                   "none). Beside it, the marginal mu_r 68 % width of mu*_exp and the sliding test alone (above):", "",

@@ -60,14 +60,25 @@ def posterior(em: Emulator, meas: Measurements, mu_values, mu_r_values) -> dict:
     post = np.exp(log_post - log_post.max())
     post /= np.trapezoid(np.trapezoid(post, mu_r_values, axis=1), mu_values)
     marg_mu, marg_mur = np.trapezoid(post, mu_r_values, axis=1), np.trapezoid(post, mu_values, axis=0)
-    # the correlation of mu and mu_r: strongly negative along a valley of equivalent pairs
-    e_mu, e_mur = np.trapezoid(mu_values * marg_mu, mu_values), np.trapezoid(mu_r_values * marg_mur, mu_r_values)
-    var_mu = np.trapezoid((mu_values - e_mu) ** 2 * marg_mu, mu_values)
-    var_mur = np.trapezoid((mu_r_values - e_mur) ** 2 * marg_mur, mu_r_values)
-    cov = np.trapezoid(np.trapezoid(post * (mu_g - e_mu) * (mur_g - e_mur), mu_r_values, axis=1), mu_values)
-    corr = float(cov / math.sqrt(var_mu * var_mur)) if var_mu > 0 and var_mur > 0 else float("nan")
     return {"mean": mean, "sd": sd, "log_likelihood": log_like, "posterior": post,
-            "marginal_mu_r": marg_mur, "marginal_mu": marg_mu, "correlation": corr}
+            "marginal_mu_r": marg_mur, "marginal_mu": marg_mu,
+            "correlation": correlation(post, mu_values, mu_r_values)}
+
+
+def moments(values: np.ndarray, density: np.ndarray) -> tuple[float, float]:
+    """Mean and SD of a normalised density on a grid (trapezoid rule)."""
+    mean = float(np.trapezoid(values * density, values))
+    return mean, float(math.sqrt(max(np.trapezoid((values - mean) ** 2 * density, values), 0.0)))
+
+
+def correlation(post: np.ndarray, mu_values: np.ndarray, mu_r_values: np.ndarray) -> float:
+    """The correlation of mu and mu_r under a normalised posterior on the (mu, mu_r) grid:
+    strongly negative along a valley of equivalent pairs."""
+    (e_mu, sd_mu) = moments(mu_values, np.trapezoid(post, mu_r_values, axis=1))
+    (e_mur, sd_mur) = moments(mu_r_values, np.trapezoid(post, mu_values, axis=0))
+    mu_g, mur_g = np.meshgrid(mu_values, mu_r_values, indexing="ij")
+    cov = np.trapezoid(np.trapezoid(post * (mu_g - e_mu) * (mur_g - e_mur), mu_r_values, axis=1), mu_values)
+    return float(cov / (sd_mu * sd_mur)) if sd_mu > 0 and sd_mur > 0 else float("nan")
 
 
 def _curve_at(em: Emulator, mu: float, mu_r_values) -> tuple[np.ndarray, np.ndarray]:

@@ -24,7 +24,7 @@ import numpy as np
 from scipy import stats
 
 from shearcal.calibration.emulator import Emulator
-from shearcal.calibration.inversion import grid, quantiles
+from shearcal.calibration.inversion import correlation, grid, moments, quantiles
 
 VALLEY_BROKEN_SD_FRACTION = 0.5
 
@@ -37,11 +37,6 @@ class Observable:
     value: float
     pm: float  # its +- (an SD)
     emulator: Emulator
-
-
-def _moments(values, density) -> tuple[float, float]:
-    mean = float(np.trapezoid(values * density, values))
-    return mean, float(math.sqrt(max(np.trapezoid((values - mean) ** 2 * density, values), 0.0)))
 
 
 def joint_posterior(observables: list[Observable], prior_mu: tuple[float, float] | None, lower, upper,
@@ -62,11 +57,10 @@ def joint_posterior(observables: list[Observable], prior_mu: tuple[float, float]
     post = np.exp(log_post - log_post.max())
     post /= np.trapezoid(np.trapezoid(post, mur_v, axis=1), mu_v)
     marg_mu, marg_mur = np.trapezoid(post, mur_v, axis=1), np.trapezoid(post, mu_v, axis=0)
-    (mean_mu, sd_mu), (mean_mur, sd_mur) = _moments(mu_v, marg_mu), _moments(mur_v, marg_mur)
-    cov = float(np.trapezoid(np.trapezoid(post * (mu_g - mean_mu) * (mur_g - mean_mur), mur_v, axis=1), mu_v))
+    (mean_mu, sd_mu), (mean_mur, sd_mur) = moments(mu_v, marg_mu), moments(mur_v, marg_mur)
     out = {"posterior": post, "grid_mu": mu_v, "grid_mu_r": mur_v, "marginal_mu": marg_mu, "marginal_mu_r": marg_mur,
            "mean_mu": mean_mu, "sd_mu": sd_mu, "mean_mu_r": mean_mur, "sd_mu_r": sd_mur,
-           "correlation": cov / (sd_mu * sd_mur) if sd_mu > 0 and sd_mur > 0 else float("nan")}
+           "correlation": correlation(post, mu_v, mur_v)}
     for name, values, density in (("mu", mu_v, marg_mu), ("mu_r", mur_v, marg_mur)):
         q = quantiles(values, density)
         out.update({f"{name}_median": q[0.5], f"{name}_68": (q[0.16], q[0.84]), f"{name}_95": (q[0.025], q[0.975])})
